@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Idempotent set-up shared by serve.sh, test.sh and bench.sh: a virtual environment
+# with the Python dependencies, the npm front-end libraries and, when asked for
+# (--browser), Debian's Chromium. Each step is skipped when its inputs are unchanged.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+want_browser=0
+[ "${1:-}" = "--browser" ] && want_browser=1
+
+python_bin=${PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+    echo "setup: creating .venv"
+    "$python_bin" -m venv .venv
+fi
+
+stamp() { cat "$@" | sha256sum | cut -d' ' -f1; }
+
+py_stamp=$(stamp pyproject.toml)
+if [ "$(cat .venv/.installed 2>/dev/null)" != "$py_stamp" ]; then
+    echo "setup: installing Python dependencies"
+    .venv/bin/python -m pip install --quiet --upgrade pip
+    .venv/bin/python -m pip install --quiet -e ".[test]"
+    echo "$py_stamp" > .venv/.installed
+fi
+
+js_stamp=$(stamp package.json package-lock.json)
+if [ "$(cat node_modules/.installed 2>/dev/null)" != "$js_stamp" ]; then
+    echo "setup: installing npm dependencies"
+    npm ci --no-audit --no-fund --loglevel=error
+    echo "$js_stamp" > node_modules/.installed
+fi
+
+if [ "$want_browser" = 1 ] && [ -z "${CHROMIUM_PATH:-}" ] && ! command -v chromium >/dev/null; then
+    echo "setup: installing Debian's chromium"
+    sudo_cmd=""
+    [ "$(id -u)" != 0 ] && sudo_cmd="sudo"
+    $sudo_cmd apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq chromium >/dev/null
+fi

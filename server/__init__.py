@@ -1,0 +1,1 @@
+"""Realismo visual: the FastAPI side of the site."""

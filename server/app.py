@@ -1,0 +1,32 @@
+"""The application factory."""
+
+from __future__ import annotations
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, Response
+from starlette.exceptions import HTTPException
+
+from server import api, pages
+from server.static import VENDOR_DIRS, WEB_DIR, RevalidatedStaticFiles
+
+
+def create_app() -> FastAPI:
+    app = FastAPI(title="Realismo visual", docs_url="/api/docs", redoc_url=None, openapi_url="/api/openapi.json")
+    app.include_router(pages.router)
+    app.include_router(api.router)
+    app.mount("/static", RevalidatedStaticFiles(directory=WEB_DIR), name="static")
+    for name, directory in VENDOR_DIRS.items():
+        app.mount(f"/vendor/{name}", RevalidatedStaticFiles(directory=directory, check_dir=False), name=name)
+
+    @app.exception_handler(HTTPException)
+    async def http_error(request: Request, error: HTTPException) -> Response:
+        if error.status_code == 404 and not request.url.path.startswith(("/api/", "/static/", "/vendor/")):
+            return pages.not_found(request, "notfound.body", path=request.url.path)
+        return JSONResponse({"detail": error.detail}, status_code=error.status_code, headers=error.headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid_request(request: Request, error: RequestValidationError) -> Response:
+        return JSONResponse({"detail": "invalid request", "errors": error.errors()}, status_code=422)
+
+    return app

@@ -1,0 +1,117 @@
+"""The lessons of the lecture, in its order, and each demo's parameter schema.
+
+This is the single source of the parameters: `/api/demos` publishes it and every
+lesson page embeds it, so the browser parses and validates the URL with exactly
+the schema the server documents.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from server.i18n import both_languages
+
+ParamType = Literal["number", "int", "choice", "bool"]
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: ParamType
+    default: Any
+    minimum: float | None = None
+    maximum: float | None = None
+    step: float | None = None
+    choices: tuple[str, ...] = ()
+    nullable: bool = False  # None means "automatic" (used by width/height)
+    group: str = "technique"  # "technique", "mistakes" or "view": panel section
+
+    @property
+    def label_key(self) -> str:
+        return f"param.{self.name}"
+
+    def choice_key(self, choice: str) -> str:
+        return f"choice.{self.name}.{choice}"
+
+
+@dataclass(frozen=True)
+class Demo:
+    slug: str
+    section: str  # key of the lecture section it belongs to
+    built: bool
+    params: tuple[Param, ...] = field(default=())
+
+    @property
+    def title_key(self) -> str:
+        return f"demo.{self.slug}.title"
+
+    @property
+    def summary_key(self) -> str:
+        return f"demo.{self.slug}.summary"
+
+
+# Parameters every built demo understands: camera, canvas size and animation.
+COMMON_PARAMS: tuple[Param, ...] = (
+    Param("yaw", "number", 35.0, -180.0, 180.0, 1.0, group="view"),
+    Param("pitch", "number", 28.0, -89.0, 89.0, 1.0, group="view"),
+    Param("distance", "number", 9.0, 3.0, 30.0, 0.1, group="view"),
+    Param("width", "int", None, 16, 4096, 1, nullable=True, group="view"),
+    Param("height", "int", None, 16, 4096, 1, nullable=True, group="view"),
+    Param("animate", "bool", False, group="view"),
+)
+
+TRANSPARENCY_PARAMS: tuple[Param, ...] = (
+    Param("selected", "choice", "green", choices=("red", "green", "blue", "cyan", "yellow")),
+    Param("alpha", "number", 0.5, 0.0, 1.0, 0.01),
+    Param("faces", "choice", "two-pass", choices=("none", "cull-back", "two-pass")),
+    Param("view", "choice", "single", choices=("single", "compare-faces")),
+    Param("sort", "choice", "back-to-front", choices=("back-to-front", "none", "front-to-back"), group="mistakes"),
+    Param("depthWrite", "choice", "off", choices=("off", "on"), group="mistakes"),
+    Param("order", "choice", "opaque-first", choices=("opaque-first", "transparent-first"), group="mistakes"),
+    Param("blend", "choice", "over", choices=("over", "swapped"), group="mistakes"),
+)
+
+# The lecture's sections, in its order; "intro" has text but no demo.
+SECTIONS: tuple[str, ...] = ("intro", "transparency", "shadows", "mirrors", "ambient-occlusion")
+
+DEMOS: tuple[Demo, ...] = (
+    Demo("transparency", "transparency", built=True, params=TRANSPARENCY_PARAMS + COMMON_PARAMS),
+    Demo("projective-shadows", "shadows", built=False),
+    Demo("shadow-mapping", "shadows", built=False),
+    Demo("mirrors", "mirrors", built=False),
+    Demo("ssao", "ambient-occlusion", built=False),
+)
+
+DEMOS_BY_SLUG: dict[str, Demo] = {demo.slug: demo for demo in DEMOS}
+
+
+def param_schema(param: Param) -> dict[str, Any]:
+    """A parameter as published by /api/demos and embedded in the lesson page."""
+    schema: dict[str, Any] = {
+        "name": param.name,
+        "type": param.type,
+        "default": param.default,
+        "group": param.group,
+        "label": both_languages(param.label_key),
+    }
+    if param.type in ("number", "int"):
+        schema["range"] = {"min": param.minimum, "max": param.maximum, "step": param.step}
+        schema["nullable"] = param.nullable
+    if param.type == "choice":
+        schema["choices"] = [
+            {"value": choice, "label": both_languages(param.choice_key(choice))} for choice in param.choices
+        ]
+    return schema
+
+
+def demo_schema(demo: Demo) -> dict[str, Any]:
+    return {
+        "slug": demo.slug,
+        "section": demo.section,
+        "status": "built" if demo.built else "coming",
+        "url": f"/demos/{demo.slug}" if demo.built else None,
+        "title": both_languages(demo.title_key),
+        "summary": both_languages(demo.summary_key),
+        "params": [param_schema(param) for param in demo.params],
+    }

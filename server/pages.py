@@ -1,0 +1,82 @@
+"""HTML pages: the index, one page per lesson and the Spanish 404."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from fastapi import APIRouter, Request
+from fastapi.responses import HTMLResponse
+from fastapi.templating import Jinja2Templates
+from markupsafe import Markup
+
+from server.catalog import DEMOS, DEMOS_BY_SLUG, SECTIONS, Demo, demo_schema
+from server.i18n import choose_language, messages_for, translate
+from server.listings import Listing, region, whole_file
+
+templates = Jinja2Templates(directory=str(Path(__file__).with_name("templates")))
+router = APIRouter()
+
+
+@dataclass(frozen=True)
+class LessonPage:
+    template: str
+    listings: Callable[[], list[Listing]]  # read at request time: never stale
+
+
+LESSON_PAGES: dict[str, LessonPage] = {
+    "transparency": LessonPage(
+        "lessons/transparency.html",
+        lambda: [
+            region("js/lessons/transparency.js", "drawTransparent"),
+            region("js/lessons/transparency.js", "drawScene"),
+            whole_file("shaders/phong.vert"),
+            whole_file("shaders/phong.frag"),
+        ],
+    ),
+}
+
+
+def page_context(request: Request, **extra) -> dict:
+    lang, rejected_lang = choose_language(request)
+
+    def t(key: str, **values) -> Markup:
+        text = translate(key, lang)
+        return Markup(text.format(**{name: Markup.escape(value) for name, value in values.items()}))
+
+    warnings = [t("lang.invalid", value=rejected_lang)] if rejected_lang else []
+    other_lang = "en" if lang == "es" else "es"
+    return {"request": request, "lang": lang, "other_lang": other_lang, "t": t, "warnings": warnings, **extra}
+
+
+@router.get("/", response_class=HTMLResponse)
+def index(request: Request) -> HTMLResponse:
+    sections = [(section, [demo for demo in DEMOS if demo.section == section]) for section in SECTIONS]
+    return templates.TemplateResponse(request, "index.html", page_context(request, sections=sections))
+
+
+@router.get("/demos/{slug}", response_class=HTMLResponse)
+def lesson(request: Request, slug: str) -> HTMLResponse:
+    demo = DEMOS_BY_SLUG.get(slug)
+    if demo is None:
+        return not_found(request, "notfound.demo", slug=slug)
+    if not demo.built:
+        return not_found(request, "notbuilt.body", title=translate(demo.title_key, choose_language(request)[0]))
+    page = LESSON_PAGES[slug]
+    context = page_context(request, demo=demo, listings=page.listings())
+    context["page_data"] = page_data(demo, context["lang"])
+    return templates.TemplateResponse(request, page.template, context)
+
+
+def page_data(demo: Demo, lang: str) -> Markup:
+    """What the lesson's JavaScript needs: its schema and the messages in the page language."""
+    data = {"slug": demo.slug, "lang": lang, "demo": demo_schema(demo), "messages": messages_for(lang)}
+    # "</" cannot appear inside the <script> element that carries this JSON.
+    return Markup(json.dumps(data, ensure_ascii=False).replace("</", "<\\/"))
+
+
+def not_found(request: Request, message_key: str, **values) -> HTMLResponse:
+    context = page_context(request, message_key=message_key, values=values)
+    return templates.TemplateResponse(request, "not_found.html", context, status_code=404)

@@ -1,0 +1,220 @@
+import { orbitCamera, attachOrbitControls } from "./camera.js";
+import { createContext } from "./context.js";
+import { showError } from "./errors.js";
+import { createTranslator } from "./i18n.js";
+import { buildPanel } from "./panel.js";
+import { coerce, defaults, parseQuery, toQuery } from "./params.js";
+import { readImage } from "./snapshot.js";
+
+const ASPECT = 2 / 3; // height / width of a canvas that fits the page
+const ANIMATION_DEGREES_PER_SECOND = 20;
+
+// The demo contract shared by every lesson (window.demo): ready, params, set(),
+// info(), snapshot(), gl, canvas. A lesson module exports init(gl), draw(gl,
+// state, frame), drawPlain(gl, state, frame), info(state, frame) and optionally
+// views(params) and panelLinks. onFrame(params) lets the page follow each frame.
+export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
+  const { canvas, panel, warnings: warningBox, overlay, error: errorBox } = elements;
+  const t = createTranslator(pageData.messages);
+  const schema = pageData.demo.params;
+  const byName = new Map(schema.map((param) => [param.name, param]));
+  const parsed = parseQuery(location.search, schema, t);
+  let params = parsed.values;
+  showWarnings(warningBox, parsed.warnings);
+
+  const fail = (error) => {
+    showError(errorBox, error, t);
+    console.error(error);
+    throw error;
+  };
+
+  let gl, state;
+  try {
+    gl = createContext(canvas);
+    state = await lesson.init(gl);
+  } catch (error) {
+    fail(error);
+  }
+
+  const startTime = performance.now();
+  const cameraParams = (time) =>
+    params.animate ? { ...params, yaw: params.yaw + ((time - startTime) / 1000) * ANIMATION_DEGREES_PER_SECOND } : params;
+
+  // One frame: every view of the lesson in its own viewport, left to right.
+  function render(time = performance.now()) {
+    fitCanvas(canvas, params);
+    const views = lesson.views ? lesson.views(params) : [{ params: {} }];
+    const frames = views.map((view, index) => {
+      const width = Math.floor(canvas.width / views.length);
+      const viewport = [index * width, 0, index === views.length - 1 ? canvas.width - index * width : width, canvas.height];
+      const camera = orbitCamera(cameraParams(time), viewport[2] / viewport[3]);
+      return { ...camera, viewport, params: { ...params, ...view.params }, label: view.label };
+    });
+    gl.enable(gl.SCISSOR_TEST);
+    for (const frame of frames) {
+      gl.viewport(...frame.viewport);
+      gl.scissor(...frame.viewport);
+      lesson.draw(gl, state, frame);
+    }
+    gl.disable(gl.SCISSOR_TEST);
+    const glError = gl.getError();
+    if (glError !== gl.NO_ERROR) console.error(`WebGL error 0x${glError.toString(16)} in ${pageData.slug}`);
+    lastFrames = frames;
+    return frames;
+  }
+  let lastFrames = [];
+
+  let scheduled = false;
+  let waiting = [];
+  function requestFrame() {
+    return new Promise((resolve) => {
+      waiting.push(resolve);
+      if (!scheduled) {
+        scheduled = true;
+        requestAnimationFrame(onAnimationFrame);
+      }
+    });
+  }
+  function onAnimationFrame(time) {
+    scheduled = false;
+    const resolvers = waiting;
+    waiting = [];
+    try {
+      render(time);
+      refreshPage();
+    } catch (error) {
+      fail(error);
+    }
+    resolvers.forEach((resolve) => resolve());
+    if (params.animate) requestFrame();
+  }
+
+  const updatePanel = buildPanel(panel, schema, pageData.lang, t, (partial) => {
+    const links = lesson.panelLinks ?? {};
+    const linked = Object.keys(partial).reduce((all, name) => ({ ...all, ...(links[name]?.(partial[name]) ?? {}) }), {});
+    demo.set({ ...partial, ...linked });
+  });
+
+  function refreshPage() {
+    updatePanel(params);
+    history.replaceState(null, "", `${location.pathname}?${toQuery(params, schema, new URLSearchParams(location.search))}`.replace(/\?$/, ""));
+    showLabels(overlay, lastFrames, canvas, t);
+    onFrame(params);
+  }
+
+  const demo = {
+    gl,
+    canvas,
+    get params() {
+      return { ...params };
+    },
+    ready: null,
+    // Validates the whole partial first: an invalid value rejects and changes nothing.
+    set(partial) {
+      const next = { ...params };
+      for (const [name, raw] of Object.entries(partial)) {
+        const param = byName.get(name);
+        if (!param) return Promise.reject(new Error(t("warn.unknown", { name })));
+        try {
+          next[name] = coerce(param, raw === null ? "" : String(raw));
+        } catch (reason) {
+          const message = t("warn.invalid", { name, value: raw, reason: t(reason.key, reason.values), default: param.default });
+          return Promise.reject(new Error(message));
+        }
+      }
+      params = next;
+      return requestFrame();
+    },
+    reset(groups = ["technique", "mistakes"]) {
+      const initial = defaults(schema.filter((param) => groups.includes(param.group)));
+      return demo.set(initial);
+    },
+    info() {
+      const frames = lastFrames.length ? lastFrames : render();
+      const [first] = frames;
+      return {
+        canvas: [canvas.width, canvas.height],
+        camera: { view: Array.from(first.view), projection: Array.from(first.projection), eye: first.eye },
+        views: frames.map((frame) => ({
+          viewport: frame.viewport,
+          view: Array.from(frame.view),
+          projection: Array.from(frame.projection),
+          params: frame.params,
+        })),
+        ...lesson.info(state, first),
+      };
+    },
+    snapshot() {
+      render();
+      return readImage(gl);
+    },
+    // Benchmark hook: median-ready timings of `frames` synchronous frames. A
+    // 1×1 readPixels after each frame waits for the GPU, so the time is real.
+    timeFrames(frames, { plain = false } = {}) {
+      const pixel = new Uint8Array(4);
+      const times = [];
+      const draw = plain ? lesson.drawPlain : lesson.draw;
+      for (let i = 0; i < frames + 2; i++) {
+        const start = performance.now();
+        fitCanvas(canvas, params);
+        const camera = orbitCamera(params, canvas.width / canvas.height);
+        gl.viewport(0, 0, canvas.width, canvas.height);
+        if (plain) draw(gl, state, { ...camera, viewport: [0, 0, canvas.width, canvas.height], params });
+        else render();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+        if (i >= 2) times.push(performance.now() - start); // the first frames warm caches up
+      }
+      return times;
+    },
+  };
+  attachOrbitControls(canvas, () => params, (partial) => demo.set(partial));
+  new ResizeObserver(() => requestFrame()).observe(canvas.parentElement);
+  window.demo = demo;
+  demo.ready = requestFrame().then(() => demo);
+  return demo;
+}
+
+// width/height fix the drawing buffer in pixels (tests use small ones); otherwise
+// the canvas fills its frame at the device pixel ratio.
+function fitCanvas(canvas, params) {
+  let width, height;
+  if (params.width || params.height) {
+    width = params.width ?? Math.round(params.height / ASPECT);
+    height = params.height ?? Math.round(params.width * ASPECT);
+    canvas.style.width = `${width}px`;
+    canvas.style.height = `${height}px`;
+  } else {
+    canvas.style.width = "100%";
+    canvas.style.height = "";
+    const cssWidth = canvas.parentElement.clientWidth || 640;
+    width = Math.round(cssWidth * devicePixelRatio);
+    height = Math.round(cssWidth * ASPECT * devicePixelRatio);
+    canvas.style.height = `${Math.round(cssWidth * ASPECT)}px`;
+  }
+  if (canvas.width !== width) canvas.width = width;
+  if (canvas.height !== height) canvas.height = height;
+}
+
+function showWarnings(box, warnings) {
+  box.replaceChildren(
+    ...warnings.map((text) => {
+      const item = document.createElement("p");
+      item.className = "warning";
+      item.textContent = text;
+      return item;
+    }),
+  );
+}
+
+function showLabels(overlay, frames, canvas, t) {
+  const labelled = frames.filter((frame) => frame.label);
+  overlay.replaceChildren(
+    ...labelled.map((frame) => {
+      const label = document.createElement("span");
+      label.textContent = t(frame.label);
+      label.style.left = `${(100 * frame.viewport[0]) / canvas.width}%`;
+      label.style.width = `${(100 * frame.viewport[2]) / canvas.width}%`;
+      return label;
+    }),
+  );
+}

@@ -1,0 +1,62 @@
+// The course's example models and drawSolid(). Attributes use fixed locations
+// (layout(location = 0/1) in the shaders), so any mesh works with any program.
+export const POSITION_LOCATION = 0;
+export const NORMAL_LOCATION = 1;
+
+// One square face: corners centre ± u/2 ± v/2, counter-clockwise seen from
+// outside because u × v points along the outward normal.
+function face(center, u, v, normal) {
+  const corner = (su, sv) => center.map((c, i) => c + 0.5 * su * u[i] + 0.5 * sv * v[i]);
+  return {
+    vertices: [corner(-1, -1), corner(1, -1), corner(1, 1), corner(-1, 1)].flat(),
+    normals: Array(4).fill(normal).flat(),
+  };
+}
+
+function model(name, faces) {
+  const indices = faces.flatMap((_, f) => [0, 1, 2, 0, 2, 3].map((i) => 4 * f + i));
+  return {
+    name,
+    vertices: new Float32Array(faces.flatMap((f) => f.vertices)),
+    normals: new Float32Array(faces.flatMap((f) => f.normals)),
+    indices: new Uint16Array(indices),
+  };
+}
+
+// Unit cube centred at the origin. Face order (+X, −X, +Y, −Y, +Z, −Z) is also the
+// order in which its faces blend when nothing is culled: tests rely on it.
+export const exampleCube = model("cube", [
+  face([0.5, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 0]),
+  face([-0.5, 0, 0], [0, 0, 1], [0, 1, 0], [-1, 0, 0]),
+  face([0, 0.5, 0], [0, 0, 1], [1, 0, 0], [0, 1, 0]),
+  face([0, -0.5, 0], [1, 0, 0], [0, 0, 1], [0, -1, 0]),
+  face([0, 0, 0.5], [1, 0, 0], [0, 1, 0], [0, 0, 1]),
+  face([0, 0, -0.5], [0, 1, 0], [1, 0, 0], [0, 0, -1]),
+]);
+
+// Unit square on the XZ plane (y = 0), facing +Y.
+export const examplePlane = model("plane", [face([0, 0, 0], [0, 0, 1], [1, 0, 0], [0, 1, 0])]);
+
+export function createMesh(gl, geometry) {
+  const vao = gl.createVertexArray();
+  gl.bindVertexArray(vao);
+  const attribute = (location, data) => {
+    gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+    gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+    gl.enableVertexAttribArray(location);
+    gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 0, 0);
+  };
+  attribute(POSITION_LOCATION, geometry.vertices);
+  attribute(NORMAL_LOCATION, geometry.normals);
+  gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
+  gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, geometry.indices, gl.STATIC_DRAW);
+  gl.bindVertexArray(null);
+  return { gl, vao, count: geometry.indices.length, shape: geometry.name };
+}
+
+export function drawSolid(mesh) {
+  const { gl } = mesh;
+  gl.bindVertexArray(mesh.vao);
+  gl.drawElements(gl.TRIANGLES, mesh.count, gl.UNSIGNED_SHORT, 0);
+  gl.bindVertexArray(null);
+}
