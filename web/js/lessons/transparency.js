@@ -42,7 +42,7 @@ function buildScene(cube, plane) {
     { name: "block", mesh: cube, model: place([0.9, 0.4, -1.6], [1.8, 0.8, 0.7]), material: matte(0.9, 0.9, 0.9) },
     { name: "green", mesh: cube, model: place([-0.5, 0.62, 0.2], [1.2, 1.2, 1.2]), material: glass(0.2, 0.85, 0.3), transparent: true },
     { name: "blue", mesh: cube, model: place([0.4, 0.62, 1.5], [1.2, 1.2, 1.2]), material: glass(0.2, 0.4, 0.95), transparent: true },
-    { name: "red", mesh: cube, model: place([-1.6, 0.62, -0.9], [1.2, 1.2, 1.2]), material: glass(0.95, 0.2, 0.2), transparent: true },
+    { name: "red", mesh: cube, model: place([-1.8, 0.62, -1.1], [1.2, 1.2, 1.2]), material: glass(0.95, 0.2, 0.2), transparent: true },
     { name: "yellow", mesh: cube, model: place([2.6, 0.8, 0.4], [1.8, 1.4, 0.05], -35), material: glass(0.95, 0.85, 0.1), transparent: true },
     { name: "cyan", mesh: cube, model: place([2.4, 0.8, 0.2], [1.8, 1.4, 0.05], 40), material: glass(0.1, 0.85, 0.9), transparent: true },
   ];

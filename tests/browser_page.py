@@ -1,0 +1,83 @@
+"""A lesson page in the browser, seen only through the demo contract (window.demo)."""
+
+from __future__ import annotations
+
+import base64
+from urllib.parse import urlencode
+
+import numpy as np
+
+# Chromium's own notices that are not errors of the page.
+IGNORED_CONSOLE = ("GPU stall due to ReadPixels",)
+
+
+class DemoPage:
+    def __init__(self, page, base_url: str):
+        self.page = page
+        self.base_url = base_url
+        self.problems: list[str] = []
+        page.on("console", self._on_console)
+        page.on("pageerror", lambda error: self.problems.append(f"page error: {error}"))
+
+    def _on_console(self, message) -> None:
+        if message.type in ("error", "warning") and not any(text in message.text for text in IGNORED_CONSOLE):
+            if message.type == "error" or "[shader]" in message.text:
+                self.problems.append(f"console {message.type}: {message.text}")
+
+    def open(self, slug: str, query: str | dict = "", *, width: int = 240, height: int = 180) -> "DemoPage":
+        """Loads the lesson at a small fixed size and waits for its first complete frame."""
+        if isinstance(query, dict):
+            query = urlencode(query)
+        size = urlencode({"width": width, "height": height})
+        self.page.goto(f"{self.base_url}/demos/{slug}?{size}{'&' + query if query else ''}")
+        self.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
+        self.page.evaluate("window.demo.ready.then(() => true)")
+        self.context = self.page.evaluate(
+            """() => {
+                const gl = window.demo.gl;
+                const debug = gl.getExtension("WEBGL_debug_renderer_info");
+                return {
+                    webgl2: gl instanceof WebGL2RenderingContext,
+                    renderer: debug ? gl.getParameter(debug.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER),
+                    stencilBits: gl.getParameter(gl.STENCIL_BITS),
+                    attributes: gl.getContextAttributes(),
+                };
+            }"""
+        )
+        assert self.context["webgl2"], "the demo did not get a WebGL 2 context"
+        assert "SwiftShader" in self.context["renderer"], f"unexpected renderer {self.context['renderer']}"
+        return self
+
+    def set(self, **params) -> None:
+        self.page.evaluate("params => window.demo.set(params)", params)
+
+    def reset(self) -> None:
+        self.page.evaluate("() => window.demo.reset()")
+
+    def info(self) -> dict:
+        return self.page.evaluate("() => window.demo.info()")
+
+    def params(self) -> dict:
+        return self.page.evaluate("() => window.demo.params")
+
+    def snapshot(self) -> np.ndarray:
+        shot = self.page.evaluate("() => window.demo.snapshot()")
+        rgba = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)
+        image = rgba.reshape(shot["height"], shot["width"], 4)
+        assert_not_blank(image)
+        return image
+
+    def warnings(self) -> list[str]:
+        return self.page.locator("#demo-warnings .warning").all_inner_texts()
+
+    def gl_error(self) -> int:
+        return self.page.evaluate("() => window.demo.gl.getError()")
+
+    def assert_clean(self) -> None:
+        assert self.gl_error() == 0, "gl.getError() reported an error"
+        assert not self.problems, "\n".join(self.problems)
+
+
+def assert_not_blank(image: np.ndarray) -> None:
+    colours = np.unique(image.reshape(-1, 4), axis=0)
+    assert len(colours) > 16, f"the image is (nearly) blank: {len(colours)} distinct colours"
