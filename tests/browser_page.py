@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import base64
-from urllib.parse import urlencode
+from urllib.parse import parse_qs, urlencode
 
 import numpy as np
 
@@ -28,8 +28,9 @@ class DemoPage:
         """Loads the lesson at a small fixed size and waits for its first complete frame."""
         if isinstance(query, dict):
             query = urlencode(query)
-        size = urlencode({"width": width, "height": height})
-        self.page.goto(f"{self.base_url}/demos/{slug}?{size}{'&' + query if query else ''}")
+        given = parse_qs(query)
+        size = urlencode({name: value for name, value in (("width", width), ("height", height)) if name not in given})
+        self.page.goto(f"{self.base_url}/demos/{slug}?{'&'.join(part for part in (size, query) if part)}")
         self.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
         self.page.evaluate("window.demo.ready.then(() => true)")
         self.context = self.page.evaluate(
@@ -71,7 +72,7 @@ class DemoPage:
         return self.page.locator("#demo-warnings .warning").all_inner_texts()
 
     def gl_error(self) -> int:
-        return self.page.evaluate("() => window.demo.gl.getError()")
+        return self.page.evaluate("() => (window.demo ? window.demo.gl.getError() : 0)")
 
     def assert_clean(self) -> None:
         assert self.gl_error() == 0, "gl.getError() reported an error"

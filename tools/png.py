@@ -1,4 +1,4 @@
-"""Minimal PNG reading and writing for 8-bit RGBA images (numpy arrays H×W×4).
+"""Minimal PNG reading and writing for 8-bit images (numpy arrays H×W×4, RGBA).
 
 Enough for golden images and thumbnails without another dependency; reads every
 standard filter type so a golden re-saved by another tool still loads.
@@ -29,9 +29,13 @@ def write_png(path: Path, rgba: np.ndarray) -> None:
 
 
 def read_png(path: Path) -> np.ndarray:
-    data = Path(path).read_bytes()
+    return decode_png(Path(path).read_bytes(), str(path))
+
+
+def decode_png(data: bytes, name: str = "image") -> np.ndarray:
+    """8-bit RGB or RGBA, non-interlaced (what we write and what Chromium writes)."""
     if not data.startswith(SIGNATURE):
-        raise ValueError(f"{path} is not a PNG")
+        raise ValueError(f"{name} is not a PNG")
     position, idat, header = len(SIGNATURE), b"", None
     while position < len(data):
         (length,) = struct.unpack(">I", data[position : position + 4])
@@ -43,14 +47,17 @@ def read_png(path: Path) -> np.ndarray:
             idat += body
         position += 12 + length
     width, height, depth, colour, _, _, interlace = header
-    if (depth, colour, interlace) != (8, 6, 0):
-        raise ValueError(f"{path}: only 8-bit RGBA non-interlaced PNGs are supported")
-    raw = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(height, 1 + width * 4)
-    return _unfilter(raw, width, height).reshape(height, width, 4)
+    if depth != 8 or colour not in (2, 6) or interlace:
+        raise ValueError(f"{name}: only 8-bit RGB or RGBA non-interlaced PNGs are supported")
+    channels = 4 if colour == 6 else 3
+    raw = np.frombuffer(zlib.decompress(idat), dtype=np.uint8).reshape(height, 1 + width * channels)
+    pixels = _unfilter(raw, width * channels, height, channels).reshape(height, width, channels)
+    if channels == 3:
+        pixels = np.concatenate([pixels, np.full((height, width, 1), 255, np.uint8)], axis=2)
+    return pixels
 
 
-def _unfilter(raw: np.ndarray, width: int, height: int) -> np.ndarray:
-    stride, bpp = width * 4, 4
+def _unfilter(raw: np.ndarray, stride: int, height: int, bpp: int) -> np.ndarray:
     out = np.zeros((height, stride), dtype=np.uint8)
     for y in range(height):
         kind, line = raw[y, 0], raw[y, 1:].astype(np.int32)

@@ -42,8 +42,8 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
 
   // One frame: every view of the lesson in its own viewport, left to right.
   function render(time = performance.now()) {
-    fitCanvas(canvas, params);
     const views = lesson.views ? lesson.views(params) : [{ params: {} }];
+    fitCanvas(canvas, params, views.length);
     const frames = views.map((view, index) => {
       const width = Math.floor(canvas.width / views.length);
       const viewport = [index * width, 0, index === views.length - 1 ? canvas.width - index * width : width, canvas.height];
@@ -93,11 +93,16 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     const links = lesson.panelLinks ?? {};
     const linked = Object.keys(partial).reduce((all, name) => ({ ...all, ...(links[name]?.(partial[name]) ?? {}) }), {});
     demo.set({ ...partial, ...linked });
-  });
+  }, () => demo.reset());
+
+  // The URL and the panel follow every accepted change at once.
+  function publishParams() {
+    const query = toQuery(params, schema, new URLSearchParams(location.search));
+    history.replaceState(null, "", query ? `${location.pathname}?${query}` : location.pathname);
+    updatePanel(params, location.href);
+  }
 
   function refreshPage() {
-    updatePanel(params);
-    history.replaceState(null, "", `${location.pathname}?${toQuery(params, schema, new URLSearchParams(location.search))}`.replace(/\?$/, ""));
     showLabels(overlay, lastFrames, canvas, t);
     onFrame(params);
   }
@@ -123,6 +128,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
         }
       }
       params = next;
+      publishParams();
       return requestFrame();
     },
     reset(groups = ["technique", "mistakes"]) {
@@ -168,6 +174,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     },
   };
   attachOrbitControls(canvas, () => params, (partial) => demo.set(partial));
+  publishParams();
   new ResizeObserver(() => requestFrame()).observe(canvas.parentElement);
   window.demo = demo;
   demo.ready = requestFrame().then(() => demo);
@@ -176,11 +183,13 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
 
 // width/height fix the drawing buffer in pixels (tests use small ones); otherwise
 // the canvas fills its frame at the device pixel ratio.
-function fitCanvas(canvas, params) {
+// Side-by-side views get square panels.
+function fitCanvas(canvas, params, panels = 1) {
+  const aspect = panels > 1 ? 1 / panels : ASPECT;
   let width, height;
   if (params.width || params.height) {
-    width = params.width ?? Math.round(params.height / ASPECT);
-    height = params.height ?? Math.round(params.width * ASPECT);
+    width = params.width ?? Math.round(params.height / aspect);
+    height = params.height ?? Math.round(params.width * aspect);
     canvas.style.width = `${width}px`;
     canvas.style.height = `${height}px`;
   } else {
@@ -188,8 +197,8 @@ function fitCanvas(canvas, params) {
     canvas.style.height = "";
     const cssWidth = canvas.parentElement.clientWidth || 640;
     width = Math.round(cssWidth * devicePixelRatio);
-    height = Math.round(cssWidth * ASPECT * devicePixelRatio);
-    canvas.style.height = `${Math.round(cssWidth * ASPECT)}px`;
+    height = Math.round(cssWidth * aspect * devicePixelRatio);
+    canvas.style.height = `${Math.round(cssWidth * aspect)}px`;
   }
   if (canvas.width !== width) canvas.width = width;
   if (canvas.height !== height) canvas.height = height;

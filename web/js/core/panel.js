@@ -4,7 +4,7 @@ const GROUPS = ["technique", "mistakes", "view"];
 
 // Builds the controls from the schema; every change goes through onChange(partial),
 // the same path as demo.set(), so the panel, the URL and the canvas agree.
-export function buildPanel(form, schema, lang, t, onChange) {
+export function buildPanel(form, schema, lang, t, onChange, onReset) {
   const controls = new Map();
   for (const group of GROUPS) {
     const params = schema.filter((param) => param.group === group);
@@ -28,9 +28,22 @@ export function buildPanel(form, schema, lang, t, onChange) {
     }
     form.append(fieldset);
   }
+  const actions = document.createElement("div");
+  actions.className = "panel-actions";
+  const reset = document.createElement("button");
+  reset.type = "button";
+  reset.name = "reset";
+  reset.textContent = t("panel.reset");
+  reset.addEventListener("click", onReset);
+  const link = document.createElement("a");
+  link.className = "state-link";
+  link.textContent = t("panel.link");
+  actions.append(reset, link);
+  form.append(actions);
   form.addEventListener("submit", (event) => event.preventDefault());
-  return function update(values) {
+  return function update(values, href) {
     for (const [name, write] of controls) write(values[name]);
+    link.href = href;
   };
 }
 

@@ -1,0 +1,182 @@
+"""The demo contract (window.demo, URL parameters, panel, errors) in the browser."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from urllib.parse import parse_qs, urlparse
+
+import numpy as np
+import pytest
+
+from tests.expected_images import compare
+from tools.png import decode_png
+
+WEB = Path(__file__).resolve().parent.parent / "web"
+
+
+def test_info_has_the_documented_shape(demo_page):
+    demo_page.open("transparency", width=200, height=100)
+    info = demo_page.info()
+    assert info["canvas"] == [200, 100]
+    for matrix in (info["camera"]["view"], info["camera"]["projection"]):
+        assert len(matrix) == 16 and all(isinstance(value, (int, float)) for value in matrix)
+    assert len(info["light"]["position"]) == 3
+    names = [obj["name"] for obj in info["objects"]]
+    assert {"floor", "red", "green", "blue"} <= set(names)
+    assert all(len(obj["model"]) == 16 for obj in info["objects"])
+    # Column-major as gl-matrix stores it: the translation is in elements 12..14.
+    floor = info["objects"][names.index("floor")]
+    assert floor["model"][12:15] == [0, 0, 0] and floor["model"][15] == 1
+
+
+def test_context_is_webgl2_with_stencil_and_opaque_canvas(demo_page):
+    demo_page.open("transparency")
+    assert demo_page.context["stencilBits"] >= 8
+    assert demo_page.context["attributes"]["alpha"] is False
+    assert demo_page.context["attributes"]["stencil"] is True
+    assert (demo_page.snapshot()[..., 3] == 255).all()
+
+
+def test_what_the_page_shows_is_what_the_framebuffer_holds(demo_page):
+    """With alpha: false the compositor adds nothing: the canvas on the page (a
+    screenshot, used only for this) has the snapshot's colours."""
+    demo_page.open("transparency")
+    snapshot = demo_page.snapshot()
+    box = demo_page.page.locator("#demo-canvas").bounding_box()
+    clip = {"x": round(box["x"]), "y": round(box["y"]), "width": snapshot.shape[1], "height": snapshot.shape[0]}
+    shown = decode_png(demo_page.page.screenshot(clip=clip))
+    inner = (slice(8, -8), slice(8, -8), slice(0, 3))  # the canvas has rounded corners
+    assert shown.shape[:2] == snapshot.shape[:2]
+    assert np.abs(shown[inner].astype(int) - snapshot[inner].astype(int)).max() <= 2
+
+
+def test_url_parameters_set_the_state_and_the_panel(demo_page):
+    demo_page.open("transparency", {"alpha": "0.3", "faces": "cull-back", "selected": "red"})
+    params = demo_page.params()
+    assert (params["alpha"], params["faces"], params["selected"]) == (0.3, "cull-back", "red")
+    assert demo_page.page.locator("select[name=faces]").input_value() == "cull-back"
+    assert demo_page.page.locator("input[name=alpha]").input_value() == "0.3"
+    assert demo_page.warnings() == []
+
+
+def test_panel_changes_update_the_url_and_the_image(demo_page):
+    demo_page.open("transparency")
+    before = demo_page.snapshot()
+    demo_page.page.select_option("select[name=faces]", "none")
+    demo_page.page.wait_for_function("() => window.demo.params.faces === 'none'")
+    demo_page.page.evaluate("() => new Promise(requestAnimationFrame)")
+    query = parse_qs(urlparse(demo_page.page.url).query)
+    assert query["faces"] == ["none"]
+    assert not compare(demo_page.snapshot(), before).matches
+    # Choosing another object brings its own alpha (the lecture's) to the slider.
+    demo_page.page.select_option("select[name=selected]", "blue")
+    demo_page.page.wait_for_function("() => window.demo.params.selected === 'blue'")
+    assert demo_page.params()["alpha"] == 0.7
+    demo_page.page.click("button[name=reset]")
+    demo_page.page.wait_for_function("() => window.demo.params.faces === 'two-pass'")
+    assert "faces" not in parse_qs(urlparse(demo_page.page.url).query)
+
+
+def test_set_resolves_after_the_new_frame_and_updates_the_url(demo_page):
+    demo_page.open("transparency")
+    demo_page.set(sort="none", depthWrite="on")
+    query = parse_qs(urlparse(demo_page.page.url).query)
+    assert query["sort"] == ["none"] and query["depthWrite"] == ["on"]
+    assert query["width"] == ["240"]
+
+
+@pytest.mark.parametrize(
+    "query, name",
+    [
+        ("alpha=abc", "alpha"),
+        ("alpha=7", "alpha"),
+        ("faces=everything", "faces"),
+        ("width=-5", "width"),
+        ("animate=maybe", "animate"),
+        ("colour=red", "colour"),
+    ],
+)
+def test_invalid_parameters_warn_and_fall_back(demo_page, query, name):
+    demo_page.open("transparency", query)
+    warnings = demo_page.warnings()
+    assert len(warnings) == 1 and f"«{name}»" in warnings[0]
+    defaults = {"alpha": 0.5, "faces": "two-pass", "animate": False}
+    if name in defaults:
+        assert demo_page.params()[name] == defaults[name]
+    demo_page.snapshot()  # not blank: snapshot() asserts it
+
+
+def test_set_rejects_bad_values_and_keeps_the_state(demo_page):
+    demo_page.open("transparency")
+    for bad in ({"alpha": 2}, {"faces": "sideways"}, {"nonsense": 1}):
+        message = demo_page.page.evaluate(
+            "p => window.demo.set(p).then(() => 'accepted', (error) => error.message)", bad
+        )
+        assert message != "accepted" and "«" in message
+    assert demo_page.params()["alpha"] == 0.5 and demo_page.params()["faces"] == "two-pass"
+
+
+def test_keyboard_and_mouse_orbit_the_camera(demo_page):
+    demo_page.open("transparency")
+    canvas = demo_page.page.locator("#demo-canvas")
+    canvas.focus()
+    demo_page.page.keyboard.press("ArrowRight")
+    demo_page.page.wait_for_function("() => window.demo.params.yaw !== 35")
+    yaw = demo_page.params()["yaw"]
+    assert yaw == pytest.approx(35 - 12 * 0.4)
+    box = canvas.bounding_box()
+    demo_page.page.mouse.move(box["x"] + 100, box["y"] + 90)
+    demo_page.page.mouse.down()
+    demo_page.page.mouse.move(box["x"] + 150, box["y"] + 90, steps=5)
+    demo_page.page.mouse.up()
+    demo_page.page.wait_for_function(f"() => window.demo.params.yaw < {yaw - 10}")
+    demo_page.page.mouse.wheel(0, 300)
+    demo_page.page.wait_for_function("() => window.demo.params.distance > 9")
+    assert "yaw" in parse_qs(urlparse(demo_page.page.url).query)
+
+
+def test_a_shader_that_does_not_compile_is_reported_with_file_and_line(demo_page):
+    source = (WEB / "shaders" / "phong.frag").read_text()
+    broken = source.replace("vec3 n = normalize(N);", "vec3 n = normalise(N);")
+    line = broken.splitlines().index("  vec3 n = normalise(N);") + 1
+    demo_page.page.route("**/shaders/phong.frag", lambda route: route.fulfill(body=broken, content_type="text/plain"))
+    demo_page.page.goto(f"{demo_page.base_url}/demos/transparency?width=160&height=120")
+    error = demo_page.page.locator("#demo-error")
+    error.wait_for(state="visible")
+    text = error.inner_text()
+    assert "shaders/phong.frag" in text and f"línea {line}" in text and "normalise" in text
+    demo_page.problems.clear()  # the error was the point
+
+
+def test_missing_webgl2_is_reported(demo_page):
+    demo_page.page.add_init_script(
+        """const original = HTMLCanvasElement.prototype.getContext;
+        HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+            return kind === "webgl2" ? null : original.call(this, kind, ...rest);
+        };"""
+    )
+    demo_page.page.goto(f"{demo_page.base_url}/demos/transparency")
+    error = demo_page.page.locator("#demo-error")
+    error.wait_for(state="visible")
+    assert "WebGL 2" in error.inner_text()
+    demo_page.problems.clear()
+
+
+def test_the_listing_on_the_page_is_the_code_that_runs(demo_page):
+    demo_page.open("transparency")
+    listing = demo_page.page.locator("code.listing").first.inner_text()
+    assert "gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA)" in listing
+    assert "gl.cullFace(gl.FRONT)" in listing and "drawSolid(object.mesh)" in listing
+    source = (WEB / "js" / "lessons" / "transparency.js").read_text()
+    assert all(line.strip() in source for line in listing.splitlines() if line.strip())
+    # The browser executed this very module: its source is what the page shows.
+    served = demo_page.page.evaluate("() => fetch('/static/js/lessons/transparency.js').then(r => r.text())")
+    assert served == source
+
+
+def test_the_pipeline_diagram_flags_the_current_mistake(demo_page):
+    demo_page.open("transparency")
+    wrong = demo_page.page.locator("#pipeline-diagram .stage.wrong")
+    assert wrong.count() == 0
+    demo_page.set(depthWrite="on")
+    assert demo_page.page.locator("#pipeline-diagram .stage.wrong").all_inner_texts()[0].count("depthMask(true)") == 1

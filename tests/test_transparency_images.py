@@ -1,0 +1,50 @@
+"""The transparency lesson against recorded images, and proof those checks can fail."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.expected_images import check_expected, compare, read_png, EXPECTED_DIR
+
+# Correct states worth keeping an eye on: defaults, the side-by-side view, another angle.
+GOLDEN = {
+    "transparency-default": {},
+    "transparency-compare-faces": {"view": "compare-faces"},
+    "transparency-from-behind": {"yaw": -150, "pitch": 35},
+}
+
+MISTAKES = {
+    "sort=none": {"sort": "none"},
+    "sort=front-to-back": {"sort": "front-to-back"},
+    "depthWrite=on": {"depthWrite": "on"},
+    "order=transparent-first": {"order": "transparent-first"},
+    "blend=swapped": {"blend": "swapped"},
+    "faces=cull-back": {"faces": "cull-back"},
+    "faces=none": {"faces": "none"},
+}
+
+
+@pytest.mark.parametrize("name", GOLDEN)
+def test_matches_expected_image(demo_page, request, name):
+    demo_page.open("transparency", GOLDEN[name])
+    check_expected(request.config, name, demo_page.snapshot(), demo_page.context["renderer"])
+
+
+def test_every_mistake_is_rejected_by_the_expected_image(demo_page):
+    expected = read_png(EXPECTED_DIR / "transparency-default.png")
+    demo_page.open("transparency")
+    assert compare(demo_page.snapshot(), expected).matches, "the correct image must match first"
+    for name, mistake in MISTAKES.items():
+        demo_page.reset()
+        demo_page.set(**mistake)
+        result = compare(demo_page.snapshot(), expected)
+        assert not result.matches, f"{name} was not rejected: {result}"
+
+
+def test_snapshots_are_deterministic(demo_page):
+    demo_page.open("transparency")
+    first = demo_page.snapshot()
+    assert (first == demo_page.snapshot()).all()
+    demo_page.set(faces="none", yaw=10, alpha=0.9)
+    demo_page.set(faces="two-pass", yaw=35, alpha=0.5)
+    assert (first == demo_page.snapshot()).all(), "the same parameters must give the same bytes"
