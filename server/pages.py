@@ -48,7 +48,10 @@ def page_context(request: Request, **extra) -> dict:
 
     warnings = [t("lang.invalid", value=rejected_lang)] if rejected_lang else []
     other_lang = "en" if lang == "es" else "es"
-    return {"request": request, "lang": lang, "other_lang": other_lang, "t": t, "warnings": warnings, **extra}
+    # The language link keeps the rest of the query: a shared state survives the switch.
+    lang_href = "?" + request.url.include_query_params(lang=other_lang).query
+    return {"request": request, "lang": lang, "other_lang": other_lang, "lang_href": lang_href, "t": t,
+            "warnings": warnings, **extra}
 
 
 @router.get("/", response_class=HTMLResponse)

@@ -180,3 +180,68 @@ def test_the_pipeline_diagram_flags_the_current_mistake(demo_page):
     assert wrong.count() == 0
     demo_page.set(depthWrite="on")
     assert demo_page.page.locator("#pipeline-diagram .stage.wrong").all_inner_texts()[0].count("depthMask(true)") == 1
+
+
+def test_default_canvas_fits_the_page_at_the_device_pixel_ratio(browser, server_url):
+    context = browser.new_context(viewport={"width": 900, "height": 700}, device_scale_factor=2)
+    try:
+        page = context.new_page()
+        page.goto(f"{server_url}/demos/transparency")
+        page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+        size = page.evaluate(
+            "window.demo.ready.then((demo) => [demo.canvas.width, demo.canvas.height, demo.canvas.clientWidth])"
+        )
+        assert size[0] == 2 * size[2] and size[1] == round(2 * size[2] * 2 / 3)
+    finally:
+        context.close()
+
+
+def test_nothing_moves_unless_animate(demo_page):
+    demo_page.open("transparency")
+    first = demo_page.snapshot()
+    demo_page.page.wait_for_timeout(200)
+    assert (demo_page.snapshot() == first).all()
+    demo_page.set(animate=True)
+    demo_page.page.wait_for_timeout(200)
+    assert not (demo_page.snapshot() == first).all()
+    assert demo_page.params()["yaw"] == 35, "animation must not rewrite the shared state"
+
+
+def test_one_finger_orbits_and_two_fingers_pinch(browser, server_url):
+    """Real touch input through the DevTools protocol, as a phone would send it."""
+    context = browser.new_context(viewport={"width": 900, "height": 700}, has_touch=True)
+    try:
+        page = context.new_page()
+        page.goto(f"{server_url}/demos/transparency?width=300&height=200")
+        page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+        page.evaluate("window.demo.ready.then(() => true)")
+        box = page.locator("#demo-canvas").bounding_box()
+        x, y = box["x"] + 150, box["y"] + 100
+        cdp = context.new_cdp_session(page)
+
+        def touch(kind, *points):
+            cdp.send("Input.dispatchTouchEvent", {"type": kind, "touchPoints": [
+                {"x": px, "y": y, "id": index} for index, px in enumerate(points)]})
+
+        touch("touchStart", x)
+        touch("touchMove", x + 30)
+        touch("touchEnd")
+        page.wait_for_function("() => window.demo.params.yaw < 35")
+        touch("touchStart", x - 20, x + 20)
+        touch("touchMove", x - 40, x + 40)
+        touch("touchMove", x - 60, x + 60)
+        touch("touchEnd")
+        page.wait_for_function("() => window.demo.params.distance < 9")
+    finally:
+        context.close()
+
+
+def test_the_language_switch_keeps_the_state(demo_page):
+    demo_page.open("transparency")
+    demo_page.set(faces="none")
+    demo_page.page.click("a.lang-switch")
+    demo_page.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    demo_page.page.evaluate("window.demo.ready.then(() => true)")
+    assert demo_page.params()["faces"] == "none"
+    assert demo_page.page.locator("html").get_attribute("lang") == "en"
+    assert "Closed objects" in demo_page.page.locator("#demo-panel").inner_text()

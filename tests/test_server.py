@@ -207,3 +207,24 @@ def test_python_m_server_help_runs():
 
     result = subprocess.run([sys.executable, "-m", "server", "--help"], capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0 and "--port" in result.stdout
+
+
+def test_language_link_keeps_the_demo_state(client):
+    html = client.get("/demos/transparency?alpha=0.3&faces=none").text
+    link = re.search(r'class="lang-switch" href="([^"]+)"', html).group(1).replace("&amp;", "&")
+    assert link == "?alpha=0.3&faces=none&lang=en"
+
+
+def test_random_urls_never_produce_a_server_error(client):
+    """A seeded stream of hostile paths and queries: percent signs, controls, unicode."""
+    import random
+
+    rng = random.Random(1221)
+    alphabet = "abc/?&=%#;.:~+-_[]{}|\\\"'<> \t\x00\x7f" + "ñé€𝛼" + "0123456789ABCDEFabcdef"
+    prefixes = ["/", "/demos/", "/demos/transparency?", "/api/demos?", "/static/", "/vendor/katex/", "/?lang="]
+    for _ in range(300):
+        tail = "".join(rng.choice(alphabet) for _ in range(rng.randint(0, 40)))
+        url = rng.choice(prefixes) + tail.replace("#", "%23").replace("\t", "%09").replace(" ", "%20")
+        url = url.replace("\x00", "%00").replace("\x7f", "%7F").replace('"', "%22").replace("\\", "%5C")
+        response = client.get(url)
+        assert response.status_code < 500, (url, response.status_code)

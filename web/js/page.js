@@ -17,11 +17,17 @@ document.querySelectorAll("[data-tex]").forEach((element) => renderTex(element, 
 
 const lesson = await import(`./lessons/${pageData.slug}.js`);
 
-// The live formula and the pipeline diagram follow the current parameters.
+// The language link keeps the state; the live formula and the pipeline diagram
+// follow the current parameters.
 function followFrame(params) {
+  const languageLink = document.querySelector("a.lang-switch");
+  const query = new URLSearchParams(location.search);
+  query.set("lang", languageLink.hreflang);
+  languageLink.search = query.toString();
+
   const values = lesson.formulaValues?.(params) ?? {};
   document.querySelectorAll("[data-template]").forEach((element) => {
-    renderTex(element, element.dataset.template.replace(/\{(\w+)\}/g, (_, name) => values[name] ?? name));
+    renderTex(element, element.dataset.template.replace(/%(\w+)%/g, (_, name) => values[name] ?? name));
   });
   const stages = lesson.pipeline?.(params) ?? {};
   document.querySelectorAll("#pipeline-diagram .stage").forEach((group) => {
