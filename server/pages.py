@@ -32,6 +32,7 @@ LESSON_PAGES: dict[str, LessonPage] = {
         lambda: [
             region("js/lessons/transparency.js", "drawTransparent"),
             region("js/lessons/transparency.js", "drawScene"),
+            region("js/lessons/transparency.js", "sortTransparent"),
             whole_file("shaders/phong.vert"),
             whole_file("shaders/phong.frag"),
         ],

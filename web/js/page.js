@@ -5,8 +5,12 @@ import hljs from "/vendor/highlight/core.min.js";
 import glsl from "/vendor/highlight/languages/glsl.min.js";
 import javascript from "/vendor/highlight/languages/javascript.min.js";
 import { runDemo } from "./core/demo.js";
+import { DemoError, showError } from "./core/errors.js";
+import { createTranslator } from "./core/i18n.js";
 
 const pageData = JSON.parse(document.getElementById("page-data").textContent);
+const t = createTranslator(pageData.messages);
+const errorBox = document.getElementById("demo-error");
 
 hljs.registerLanguage("glsl", glsl);
 hljs.registerLanguage("javascript", javascript);
@@ -15,19 +19,32 @@ document.querySelectorAll("code.listing").forEach((element) => hljs.highlightEle
 const renderTex = (element, tex) => katex.render(tex, element, { displayMode: true, throwOnError: false });
 document.querySelectorAll("[data-tex]").forEach((element) => renderTex(element, element.dataset.tex));
 
-const lesson = await import(`./lessons/${pageData.slug}.js`);
+const lessonUrl = `./lessons/${pageData.slug}.js`;
+let lesson;
+try {
+  lesson = await import(lessonUrl);
+} catch (error) {
+  showError(errorBox, new DemoError("error.load", { file: `js/lessons/${pageData.slug}.js`, status: error.message }), t);
+  throw error;
+}
 
-// The language link keeps the state; the live formula and the pipeline diagram
-// follow the current parameters.
-function followFrame(params) {
+// The language link keeps the state; the status line, the live formula and the
+// pipeline diagram follow the current parameters.
+function followFrame(params, info) {
   const languageLink = document.querySelector("a.lang-switch");
   const query = new URLSearchParams(location.search);
   query.set("lang", languageLink.hreflang);
   languageLink.search = query.toString();
 
+  const status = document.getElementById("demo-status");
+  status.textContent = info.drawOrder
+    ? `${t("status.draw-order")} ${info.drawOrder.map((name) => t(`object.${name}`)).join(" → ")}`
+    : "";
   const values = lesson.formulaValues?.(params) ?? {};
   document.querySelectorAll("[data-template]").forEach((element) => {
-    renderTex(element, element.dataset.template.replace(/%(\w+)%/g, (_, name) => values[name] ?? name));
+    const tex = element.dataset.template.replace(/%(\w+)%/g, (_, name) => values[name] ?? name);
+    if (element.dataset.shown !== tex) renderTex(element, tex); // typesetting every animated frame would be waste
+    element.dataset.shown = tex;
   });
   const stages = lesson.pipeline?.(params) ?? {};
   document.querySelectorAll("#pipeline-diagram .stage").forEach((group) => {
@@ -48,7 +65,7 @@ await runDemo(
     panel: document.getElementById("demo-panel"),
     warnings: document.getElementById("demo-warnings"),
     overlay: document.getElementById("demo-overlay"),
-    error: document.getElementById("demo-error"),
+    error: errorBox,
   },
   followFrame,
 );

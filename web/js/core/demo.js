@@ -12,7 +12,7 @@ const ANIMATION_DEGREES_PER_SECOND = 20;
 // The demo contract shared by every lesson (window.demo): ready, params, set(),
 // info(), snapshot(), gl, canvas. A lesson module exports init(gl), draw(gl,
 // state, frame), drawPlain(gl, state, frame), info(state, frame) and optionally
-// views(params) and panelLinks. onFrame(params) lets the page follow each frame.
+// views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
 export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   const { canvas, panel, warnings: warningBox, overlay, error: errorBox } = elements;
   const t = createTranslator(pageData.messages);
@@ -104,7 +104,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
 
   function refreshPage() {
     showLabels(overlay, lastFrames, canvas, t);
-    onFrame(params);
+    onFrame(params, demo.info());
   }
 
   const demo = {

@@ -61,6 +61,7 @@ function materialOf(object, params) {
   return { ...object.material, alpha };
 }
 
+// #region sortTransparent
 // Depth of the object's centre in view space (−z grows away from the camera).
 function viewDepth(view, object) {
   const center = vec3.transformMat4(vec3.create(), [0, 0, 0], mat4.multiply(mat4.create(), view, object.model));
@@ -72,6 +73,7 @@ function sortTransparent(objects, view, mode) {
   const backToFront = [...objects].sort((a, b) => viewDepth(view, b) - viewDepth(view, a));
   return mode === "back-to-front" ? backToFront : backToFront.reverse();
 }
+// #endregion
 
 // #region drawScene
 export function draw(gl, { phong, objects }, frame) {
@@ -82,13 +84,15 @@ export function draw(gl, { phong, objects }, frame) {
   phong.use(frame, LIGHT);
 
   const opaque = objects.filter((object) => !object.transparent);
-  const transparent = sortTransparent(objects.filter((object) => object.transparent), frame.view, params.sort);
+  const glass = objects.filter((object) => object.transparent);
+  const transparent = sortTransparent(glass, frame.view, params.sort);
 
   if (params.order === "opaque-first") {
     drawOpaque(phong, opaque);
     drawTransparent(gl, phong, transparent, params);
   } else {
-    drawTransparent(gl, phong, transparent, params); // mistake: the opaque ones will cover them
+    // Mistake: the opaque objects drawn afterwards cover the glass.
+    drawTransparent(gl, phong, transparent, params);
     drawOpaque(phong, opaque);
   }
 }
@@ -106,10 +110,12 @@ function drawTransparent(gl, phong, objects, params) {
   if (params.blend === "over") {
     gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA); // over operator
   } else {
-    gl.blendFunc(gl.ONE_MINUS_SRC_ALPHA, gl.SRC_ALPHA); // mistake: factors swapped
+    gl.blendFunc(gl.ONE_MINUS_SRC_ALPHA, gl.SRC_ALPHA); // mistake: swapped
   }
   gl.enable(gl.BLEND);
-  gl.depthMask(params.depthWrite === "on"); // correct: false, test depth but do not write it
+  // Correct: false. Depth is still tested (opaque objects hide the glass)
+  // but not written.
+  gl.depthMask(params.depthWrite === "on");
 
   for (const object of objects) {
     phong.setObject(object.model, materialOf(object, params));
@@ -124,7 +130,7 @@ function drawTransparent(gl, phong, objects, params) {
       gl.cullFace(gl.BACK); // the far side is never drawn
       drawSolid(object.mesh);
     } else {
-      gl.disable(gl.CULL_FACE); // faces blend in mesh order, whatever the camera
+      gl.disable(gl.CULL_FACE); // faces blend in mesh order, not by depth
       drawSolid(object.mesh);
     }
   }
