@@ -59,6 +59,7 @@ COMMON_PARAMS: tuple[Param, ...] = (
     Param("width", "int", None, 16, 4096, 1, nullable=True, group="view"),
     Param("height", "int", None, 16, 4096, 1, nullable=True, group="view"),
     Param("animate", "bool", False, group="view"),
+    Param("buffer", "choice", "color", choices=("color", "depth"), group="view"),
 )
 
 TRANSPARENCY_PARAMS: tuple[Param, ...] = (

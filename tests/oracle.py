@@ -176,6 +176,15 @@ class Scene:
 
     def render(self, draws: list[Draw], background) -> np.ndarray:
         """Runs the draws through the per-fragment pipeline; returns an (H, W, 3) image in [0, 1]."""
+        return self._run(draws, background)[0].reshape(*self.rays.shape, 3)
+
+    def eye_depth(self, draws: list[Draw]) -> np.ndarray:
+        """The depth buffer the draws leave, as eye-space depth (inf where nothing was written)."""
+        t = self._run(draws, (0, 0, 0))[1]
+        forward = -self.view[2, :3]  # the camera looks down −z of view space
+        return (t * (self.rays.direction @ forward)).reshape(self.rays.shape)
+
+    def _run(self, draws: list[Draw], background) -> tuple[np.ndarray, np.ndarray]:
         count = len(self.rays.direction)
         colour = np.tile(quantize(np.asarray(background, dtype=np.float64)), (count, 1))
         depth = np.full(count, np.inf)
@@ -202,7 +211,7 @@ class Scene:
                 colour[keep] = quantize(source)
                 if draw.depth_write:
                     depth[keep] = t[keep]
-        return colour.reshape(*self.rays.shape, 3)
+        return colour, depth
 
     def render_depth_sorted(self, opaque: list[str], transparent: list[str], background) -> np.ndarray:
         """The image sorting could never give for crossing objects: opaque first, then

@@ -167,3 +167,27 @@ def test_compare_view_shows_the_three_options(demo_page):
         demo_page.set(view="compare-faces", width=240, height=80)
     scene, expected, actual = expected_and_actual(demo_page, view_index=0)
     assert_matches(scene, expected, actual, minimum_pixels=1000)
+
+
+@pytest.mark.parametrize("depth_write", ["off", "on"])
+def test_depth_view_shows_the_depth_buffer(demo_page, depth_write):
+    """buffer=depth shows eye-space depth from d/2 (black) to 3d/2 (white), d the camera
+    distance. With depth writes off the glass leaves no trace in it."""
+    demo_page.open("transparency", {"buffer": "depth", "depthWrite": depth_write})
+    scene = Scene(demo_page.info())
+    params = demo_page.params()
+    distance = params["distance"]
+
+    def grey(draws):
+        depth = scene.eye_depth(draws)
+        shown = np.where(np.isinf(depth), 1.0, np.clip((depth - 0.5 * distance) / distance, 0, 1))
+        return np.round(shown * 255).astype(np.int32)
+
+    actual = demo_page.snapshot()[..., :3].astype(np.int32)
+    expected = grey(transparency_draws(scene, params))
+    interior = scene.interior()
+    error = np.abs(actual - expected[..., None]).max(axis=2)[interior]
+    assert error.max() <= TOLERANCE, f"{(error > TOLERANCE).sum()} pixels off (worst {error.max()})"
+    opaque_only = grey([draw for draw in transparency_draws(scene, params) if draw.blend is None])
+    traces = int((np.abs(expected - opaque_only)[interior] > TOLERANCE).sum())
+    assert (traces == 0) if depth_write == "off" else (traces > 1000)

@@ -33,6 +33,7 @@ VARIANTS: dict[str, dict[str, dict[str, str]]] = {
         "faces=cull-back": {"faces": "cull-back"},
         "view=compare-faces": {"view": "compare-faces"},
         "depthWrite=on": {"depthWrite": "on"},
+        "buffer=depth": {"buffer": "depth"},
     },
 }
 # Budgets from the issues, as a ratio to one plain pass.

@@ -2,6 +2,7 @@ import { orbitCamera, attachOrbitControls } from "./camera.js";
 import { createContext } from "./context.js";
 import { showError } from "./errors.js";
 import { createTranslator } from "./i18n.js";
+import { loadBufferViews } from "./bufferView.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
 import { readImage } from "./snapshot.js";
@@ -28,10 +29,10 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     throw error;
   };
 
-  let gl, state;
+  let gl, state, bufferViews;
   try {
     gl = createContext(canvas);
-    state = await lesson.init(gl);
+    [state, bufferViews] = await Promise.all([lesson.init(gl), loadBufferViews(gl)]);
   } catch (error) {
     fail(error);
   }
@@ -40,16 +41,25 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   const cameraParams = (time) =>
     params.animate ? { ...params, yaw: params.yaw + ((time - startTime) / 1000) * ANIMATION_DEGREES_PER_SECOND } : params;
 
-  // One frame: every view of the lesson in its own viewport, left to right.
+  // One frame: every view of the lesson in its own viewport, left to right, drawn
+  // to the canvas or, for a buffer view, to an FBO shown afterwards. frame.target
+  // is where the lesson's final image goes (a lesson with passes of its own
+  // binds it again after them).
   function render(time = performance.now()) {
     const views = lesson.views ? lesson.views(params) : [{ params: {} }];
     fitCanvas(canvas, params, views.length);
+    let target = null;
+    if (params.buffer !== "color") {
+      bufferViews.target.resize(canvas.width, canvas.height);
+      target = bufferViews.target.framebuffer;
+    }
     const frames = views.map((view, index) => {
       const width = Math.floor(canvas.width / views.length);
       const viewport = [index * width, 0, index === views.length - 1 ? canvas.width - index * width : width, canvas.height];
       const camera = orbitCamera(cameraParams(time), viewport[2] / viewport[3]);
-      return { ...camera, viewport, params: { ...params, ...view.params }, label: view.label };
+      return { ...camera, viewport, target, params: { ...params, ...view.params }, label: view.label };
     });
+    gl.bindFramebuffer(gl.FRAMEBUFFER, target);
     gl.enable(gl.SCISSOR_TEST);
     for (const frame of frames) {
       gl.viewport(...frame.viewport);
@@ -57,6 +67,8 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
       lesson.draw(gl, state, frame);
     }
     gl.disable(gl.SCISSOR_TEST);
+    // Half to one and a half camera distances: the scene's depths, at good contrast.
+    if (params.buffer === "depth") bufferViews.showDepth(0.5 * params.distance, 1.5 * params.distance);
     const glError = gl.getError();
     if (glError !== gl.NO_ERROR) console.error(`WebGL error 0x${glError.toString(16)} in ${pageData.slug}`);
     lastFrames = frames;
@@ -164,8 +176,9 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
         const start = performance.now();
         fitCanvas(canvas, params);
         const camera = orbitCamera(params, canvas.width / canvas.height);
+        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
         gl.viewport(0, 0, canvas.width, canvas.height);
-        if (plain) draw(gl, state, { ...camera, viewport: [0, 0, canvas.width, canvas.height], params });
+        if (plain) draw(gl, state, { ...camera, viewport: [0, 0, canvas.width, canvas.height], target: null, params });
         else render();
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
         if (i >= 2) times.push(performance.now() - start); // the first frames warm caches up
