@@ -145,6 +145,7 @@ def test_a_shader_that_does_not_compile_is_reported_with_file_and_line(demo_page
     error.wait_for(state="visible")
     text = error.inner_text()
     assert "shaders/phong.frag" in text and f"línea {line}" in text and "normalise" in text
+    assert f"→ {line:>3} │   vec3 n = normalise(N);" in text  # the line itself, with context
     demo_page.problems.clear()  # the error was the point
 
 
@@ -245,3 +246,14 @@ def test_the_language_switch_keeps_the_state(demo_page):
     assert demo_page.params()["faces"] == "none"
     assert demo_page.page.locator("html").get_attribute("lang") == "en"
     assert "Closed objects" in demo_page.page.locator("#demo-panel").inner_text()
+
+
+def test_clicking_a_pixel_shows_its_colour(demo_page):
+    demo_page.open("transparency")
+    image = demo_page.snapshot()
+    box = demo_page.page.locator("#demo-canvas").bounding_box()
+    demo_page.page.mouse.click(box["x"] + 120.5, box["y"] + 100.5)
+    text = demo_page.page.locator("#demo-pixel").inner_text()
+    r, g, b = image[100, 120, :3]
+    assert f"(120, 100): RGB = ({r}, {g}, {b})" in text
+    assert demo_page.params()["yaw"] == 35, "a click is not a drag"

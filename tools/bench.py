@@ -4,7 +4,8 @@ once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium.
 
     bash scripts/bench.sh [--frames N]
 
-Writes bench/results.json and bench/results.md. Each frame is timed in the page
+Writes bench/results.json and bench/results.md, and puts the table in README.md
+(between its bench:start and bench:end markers). Each frame is timed in the page
 (demo.timeFrames) with a 1×1 readPixels after it, so the GPU work is included.
 """
 
@@ -14,6 +15,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import statistics
 from pathlib import Path
 
@@ -23,7 +25,9 @@ from server.catalog import DEMOS
 from tools.browser import launch
 from tools.live_server import live_server
 
-OUT = Path(__file__).resolve().parent.parent / "bench"
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "bench"
+README = ROOT / "README.md"
 SIZES = (512, 1024)
 
 # The variants worth timing per lesson (their defaults are always timed).
@@ -75,8 +79,11 @@ def main() -> None:
         browser.close()
     OUT.mkdir(exist_ok=True)
     (OUT / "results.json").write_text(json.dumps({"machine": machine, "frames": args.frames, "results": rows}, indent=2) + "\n")
-    (OUT / "results.md").write_text(markdown(rows, machine, args.frames))
-    print(f"wrote {OUT / 'results.json'} and {OUT / 'results.md'}")
+    table = markdown(rows, machine, args.frames)
+    (OUT / "results.md").write_text(table)
+    readme = README.read_text()
+    README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2], readme, flags=re.S))
+    print(f"wrote {OUT / 'results.json'}, {OUT / 'results.md'} and the table in {README.name}")
 
 
 def markdown(rows: list[dict], machine: dict, frames: int) -> str:

@@ -66,6 +66,7 @@ await runDemo(
     warnings: document.getElementById("demo-warnings"),
     overlay: document.getElementById("demo-overlay"),
     error: errorBox,
+    inspector: document.getElementById("demo-pixel"),
   },
   followFrame,
 );

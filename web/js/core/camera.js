@@ -21,10 +21,12 @@ export function orbitCamera({ yaw, pitch, distance }, aspect, target = [0, 0.6, 
 }
 
 // Mouse drag, wheel, touch (one finger orbits, two pinch) and keyboard, all
-// reported as new camera parameters so the URL always holds the view.
-export function attachOrbitControls(canvas, getParams, setParams) {
+// reported as new camera parameters so the URL always holds the view. A press
+// that does not move is a click: onClick(x, y) in drawing-buffer pixels.
+export function attachOrbitControls(canvas, getParams, setParams, onClick = () => {}) {
   const pointers = new Map();
   let pinch = null;
+  let travel = 0;
 
   const orbit = (dx, dy) => {
     const { yaw, pitch } = getParams();
@@ -36,12 +38,14 @@ export function attachOrbitControls(canvas, getParams, setParams) {
     canvas.setPointerCapture(event.pointerId);
     pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
     pinch = null;
+    travel = 0;
   });
   canvas.addEventListener("pointermove", (event) => {
     const last = pointers.get(event.pointerId);
     if (!last) return;
     const current = { x: event.clientX, y: event.clientY };
     pointers.set(event.pointerId, current);
+    travel += Math.abs(current.x - last.x) + Math.abs(current.y - last.y);
     if (pointers.size === 1) {
       orbit(current.x - last.x, current.y - last.y);
     } else if (pointers.size === 2) {
@@ -55,7 +59,15 @@ export function attachOrbitControls(canvas, getParams, setParams) {
     pointers.delete(event.pointerId);
     pinch = null;
   };
-  canvas.addEventListener("pointerup", release);
+  canvas.addEventListener("pointerup", (event) => {
+    if (pointers.size === 1 && travel < 3) {
+      const box = canvas.getBoundingClientRect();
+      const x = Math.floor(((event.clientX - box.left) / box.width) * canvas.width);
+      const y = Math.floor(((event.clientY - box.top) / box.height) * canvas.height);
+      onClick(x, y);
+    }
+    release(event);
+  });
   canvas.addEventListener("pointercancel", release);
   canvas.addEventListener(
     "wheel",

@@ -15,7 +15,7 @@ const ANIMATION_DEGREES_PER_SECOND = 20;
 // state, frame), drawPlain(gl, state, frame), info(state, frame) and optionally
 // views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
 export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
-  const { canvas, panel, warnings: warningBox, overlay, error: errorBox } = elements;
+  const { canvas, panel, warnings: warningBox, overlay, error: errorBox, inspector } = elements;
   const t = createTranslator(pageData.messages);
   const schema = pageData.demo.params;
   const byName = new Map(schema.map((param) => [param.name, param]));
@@ -23,18 +23,14 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   let params = parsed.values;
   showWarnings(warningBox, parsed.warnings);
 
-  const fail = (error) => {
-    showError(errorBox, error, t);
-    console.error(error);
-    throw error;
-  };
-
   let gl, state, bufferViews;
   try {
     gl = createContext(canvas);
     [state, bufferViews] = await Promise.all([lesson.init(gl), loadBufferViews(gl)]);
   } catch (error) {
-    fail(error);
+    showError(errorBox, error, t);
+    console.error(error);
+    throw error;
   }
 
   const startTime = performance.now();
@@ -76,11 +72,13 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   }
   let lastFrames = [];
 
+  // Frames are drawn in requestAnimationFrame; every promise waiting for the next
+  // frame settles after it (and rejects if drawing it failed).
   let scheduled = false;
   let waiting = [];
   function requestFrame() {
-    return new Promise((resolve) => {
-      waiting.push(resolve);
+    return new Promise((resolve, reject) => {
+      waiting.push({ resolve, reject });
       if (!scheduled) {
         scheduled = true;
         requestAnimationFrame(onAnimationFrame);
@@ -89,16 +87,29 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   }
   function onAnimationFrame(time) {
     scheduled = false;
-    const resolvers = waiting;
+    const settle = waiting;
     waiting = [];
     try {
       render(time);
       refreshPage();
     } catch (error) {
-      fail(error);
+      showError(errorBox, error, t);
+      console.error(error);
+      settle.forEach(({ reject }) => reject(error));
+      return;
     }
-    resolvers.forEach((resolve) => resolve());
+    settle.forEach(({ resolve }) => resolve());
     if (params.animate) requestFrame();
+  }
+
+  // The reference for the benchmark: the same scene drawn once, opaque, no effect.
+  function renderPlain() {
+    fitCanvas(canvas, params);
+    const viewport = [0, 0, canvas.width, canvas.height];
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(...viewport);
+    const camera = orbitCamera(params, canvas.width / canvas.height);
+    lesson.drawPlain(gl, state, { ...camera, viewport, target: null, params });
   }
 
   const updatePanel = buildPanel(panel, schema, pageData.lang, t, (partial) => {
@@ -166,27 +177,31 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
       render();
       return readImage(gl);
     },
-    // Benchmark hook: median-ready timings of `frames` synchronous frames. A
-    // 1×1 readPixels after each frame waits for the GPU, so the time is real.
+    // One pixel of the final image, (0, 0) at the top left: what the student clicked.
+    pixel(x, y) {
+      render();
+      const rgba = new Uint8Array(4);
+      gl.readPixels(x, canvas.height - 1 - y, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, rgba);
+      return Array.from(rgba);
+    },
+    // Benchmark hook: the times of `frames` synchronous frames (plus two unrecorded
+    // warm-up frames). A 1×1 readPixels after each waits for the GPU's work.
     timeFrames(frames, { plain = false } = {}) {
       const pixel = new Uint8Array(4);
       const times = [];
-      const draw = plain ? lesson.drawPlain : lesson.draw;
       for (let i = 0; i < frames + 2; i++) {
         const start = performance.now();
-        fitCanvas(canvas, params);
-        const camera = orbitCamera(params, canvas.width / canvas.height);
-        gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-        gl.viewport(0, 0, canvas.width, canvas.height);
-        if (plain) draw(gl, state, { ...camera, viewport: [0, 0, canvas.width, canvas.height], target: null, params });
+        if (plain) renderPlain();
         else render();
         gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-        if (i >= 2) times.push(performance.now() - start); // the first frames warm caches up
+        if (i >= 2) times.push(performance.now() - start);
       }
       return times;
     },
   };
-  attachOrbitControls(canvas, () => params, (partial) => demo.set(partial));
+  attachOrbitControls(canvas, () => params, (partial) => demo.set(partial), (x, y) => {
+    showPixel(inspector, demo.pixel(x, y), x, y, t);
+  });
   publishParams();
   new ResizeObserver(() => requestFrame()).observe(canvas.parentElement);
   window.demo = demo;
@@ -195,8 +210,8 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
 }
 
 // width/height fix the drawing buffer in pixels (tests use small ones); otherwise
-// the canvas fills its frame at the device pixel ratio.
-// Side-by-side views get square panels.
+// the canvas fills its frame at the device pixel ratio. Side-by-side views get
+// square panels.
 function fitCanvas(canvas, params, panels = 1) {
   const aspect = panels > 1 ? 1 / panels : ASPECT;
   let width, height;
@@ -226,6 +241,14 @@ function showWarnings(box, warnings) {
       return item;
     }),
   );
+}
+
+function showPixel(element, [r, g, b], x, y, t) {
+  const swatch = document.createElement("span");
+  swatch.className = "swatch";
+  swatch.style.background = `rgb(${r}, ${g}, ${b})`;
+  const unit = (value) => (value / 255).toFixed(3);
+  element.replaceChildren(swatch, t("inspector.pixel", { x, y, r, g, b, rf: unit(r), gf: unit(g), bf: unit(b) }));
 }
 
 function showLabels(overlay, frames, canvas, t) {

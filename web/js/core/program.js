@@ -8,7 +8,8 @@ export function compileShader(gl, type, source, file) {
   const log = gl.getShaderInfoLog(shader) || "";
   if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) {
     gl.deleteShader(shader);
-    throw new DemoError("error.shader", { file, line: firstErrorLine(log) }, log.trim());
+    const line = firstErrorLine(log);
+    throw new DemoError("error.shader", { file, line }, `${log.trim()}\n\n${excerpt(source, line)}`);
   }
   if (log.trim()) console.error(`[shader] ${file}: ${log.trim()}`);
   return shader;
@@ -18,6 +19,17 @@ export function compileShader(gl, type, source, file) {
 export function firstErrorLine(log) {
   const match = /(?:ERROR|WARNING):\s*\d+:(\d+):/.exec(log);
   return match ? Number(match[1]) : "?";
+}
+
+// The offending line with one line of context each side, numbered like the log.
+function excerpt(source, line) {
+  if (typeof line !== "number") return "";
+  const lines = source.split("\n");
+  const numbered = [];
+  for (let n = Math.max(1, line - 1); n <= Math.min(lines.length, line + 1); n++) {
+    numbered.push(`${n === line ? "→" : " "} ${String(n).padStart(3)} │ ${lines[n - 1]}`);
+  }
+  return numbered.join("\n");
 }
 
 export function createProgram(gl, vertex, fragment) {
