@@ -228,3 +228,14 @@ def test_random_urls_never_produce_a_server_error(client):
         url = url.replace("\x00", "%00").replace("\x7f", "%7F").replace('"', "%22").replace("\\", "%5C")
         response = client.get(url)
         assert response.status_code < 500, (url, response.status_code)
+
+
+def test_messages_built_from_parameter_values_exist():
+    """Keys the transparency page composes at run time (t(`object.${name}`) and the like)."""
+    catalog = load_catalog()
+    params = {param.name: param for param in DEMOS[0].params}
+    needed = [f"object.{name}" for name in params["selected"].choices]
+    needed += [f"diagram.order.{value}" for value in params["order"].choices]
+    needed += [f"diagram.sort.{value}" for value in params["sort"].choices]
+    needed += [f"transparency.compare.{value}" for value in params["faces"].choices]
+    assert [key for key in needed if key not in catalog] == []

@@ -46,7 +46,7 @@ function followFrame(params, info) {
     if (element.dataset.shown !== tex) renderTex(element, tex); // typesetting every animated frame would be waste
     element.dataset.shown = tex;
   });
-  const stages = lesson.pipeline?.(params) ?? {};
+  const stages = lesson.pipeline?.(params, t) ?? {};
   document.querySelectorAll("#pipeline-diagram .stage").forEach((group) => {
     const stage = stages[group.dataset.stage];
     const [first, second] = group.querySelectorAll(".state");

@@ -183,12 +183,13 @@ export function formulaValues(params) {
   return params.blend === "over" ? { alpha, rest } : { alpha: rest, rest: alpha };
 }
 
-// What each stage of the pipeline diagram does with the current parameters.
-export function pipeline(params) {
+// What each stage of the pipeline diagram does with the current parameters: GL
+// calls as code, the rest in the student's language.
+export function pipeline(params, t) {
   const culling = {
-    none: { lines: ["CULL_FACE off"], wrong: true },
+    none: { lines: ["disable(CULL_FACE)"], wrong: true },
     "cull-back": { lines: ["cullFace(BACK)"], wrong: true },
-    "two-pass": { lines: ["cullFace(FRONT),", "then cullFace(BACK)"], wrong: false },
+    "two-pass": { lines: ["cullFace(FRONT),", "cullFace(BACK)"], wrong: false },
   }[params.faces];
   return {
     culling,
@@ -201,7 +202,7 @@ export function pipeline(params) {
       wrong: params.blend !== "over",
     },
     framebuffer: {
-      lines: [params.order === "opaque-first" ? "opaque first" : "transparent first", `sort: ${params.sort}`],
+      lines: [t(`diagram.order.${params.order}`), t(`diagram.sort.${params.sort}`)],
       wrong: params.order !== "opaque-first" || params.sort !== "back-to-front",
     },
   };
