@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from tests.expected_images import check_expected, compare, read_png, EXPECTED_DIR
+import numpy as np
+
+from tests.expected_images import EXPECTED_DIR, check_expected, compare, read_png
+from tests.oracle import Scene, crop, to_bytes, transparency_draws
 
 # Correct states worth keeping an eye on: defaults, the side-by-side view, another angle.
 GOLDEN = {
@@ -28,6 +31,14 @@ MISTAKES = {
 def test_matches_expected_image(demo_page, request, name):
     demo_page.open("transparency", GOLDEN[name])
     check_expected(request.config, name, demo_page.snapshot(), demo_page.context["renderer"])
+    # A wrong expected image is caught too: away from edges it must obey the oracle.
+    expected = read_png(EXPECTED_DIR / f"{name}.png")
+    info = demo_page.info()
+    for index, view in enumerate(info["views"]):
+        scene = Scene(info, index)
+        model = to_bytes(scene.render(transparency_draws(scene, view["params"]), info["background"]))
+        error = np.abs(model - crop(expected, view["viewport"])).max(axis=2)[scene.interior()]
+        assert error.max() <= 2, f"{name}.png disagrees with the oracle in view {index}"
 
 
 def test_every_mistake_is_rejected_by_the_expected_image(demo_page):
