@@ -257,3 +257,11 @@ def test_clicking_a_pixel_shows_its_colour(demo_page):
     r, g, b = image[100, 120, :3]
     assert f"(120, 100): RGB = ({r}, {g}, {b})" in text
     assert demo_page.params()["yaw"] == 35, "a click is not a drag"
+
+
+def test_controls_a_view_overrides_are_disabled(demo_page):
+    demo_page.open("transparency")
+    faces = demo_page.page.locator("select[name=faces]")
+    assert faces.is_enabled()
+    demo_page.set(view="compare-faces")
+    assert faces.is_disabled()

@@ -191,13 +191,13 @@ def test_message_catalog_is_complete_and_every_key_used_exists():
         tomllib.load(handle)
     used = set()
     for path in list((ROOT / "server" / "templates").rglob("*.html")) + list((ROOT / "web" / "js").rglob("*.js")):
-        used |= set(re.findall(r'\bt\(\s*"([a-z][\w.-]+)"', path.read_text()))
+        used |= set(re.findall(r'\bt\(\s*"([a-z][\w.-]+)"\s*[,)]', path.read_text()))  # literal keys only
     for demo in DEMOS:
         used |= {demo.title_key, demo.summary_key}
         for param in demo.params:
             used.add(param.label_key)
             used |= {param.choice_key(choice) for choice in param.choices}
-    missing = sorted(key for key in used if key not in catalog and not key.endswith("."))
+    missing = sorted(key for key in used if key not in catalog)
     assert not missing, missing
 
 

@@ -122,7 +122,8 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   function publishParams() {
     const query = toQuery(params, schema, new URLSearchParams(location.search));
     history.replaceState(null, "", query ? `${location.pathname}?${query}` : location.pathname);
-    updatePanel(params, location.href);
+    const views = lesson.views ? lesson.views(params) : [];
+    updatePanel(params, location.href, new Set(views.flatMap((view) => Object.keys(view.params))));
   }
 
   function refreshPage() {

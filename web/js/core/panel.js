@@ -23,7 +23,7 @@ export function buildPanel(form, schema, lang, t, onChange, onReset) {
           // A half-typed number: wait for the rest of it.
         }
       });
-      controls.set(param.name, write);
+      controls.set(param.name, { write, input: row.querySelector("input, select") });
       fieldset.append(row);
     }
     form.append(fieldset);
@@ -41,8 +41,12 @@ export function buildPanel(form, schema, lang, t, onChange, onReset) {
   actions.append(reset, link);
   form.append(actions);
   form.addEventListener("submit", (event) => event.preventDefault());
-  return function update(values, href) {
-    for (const [name, write] of controls) write(values[name]);
+  // `fixed` names the parameters the current view sets by itself (their control is off).
+  return function update(values, href, fixed = new Set()) {
+    for (const [name, { write, input }] of controls) {
+      write(values[name]);
+      input.disabled = fixed.has(name);
+    }
     link.href = href;
   };
 }
