@@ -265,3 +265,16 @@ def test_controls_a_view_overrides_are_disabled(demo_page):
     assert faces.is_enabled()
     demo_page.set(view="compare-faces")
     assert faces.is_disabled()
+
+
+def test_a_lost_context_is_reported_and_restored(demo_page):
+    demo_page.open("transparency")
+    demo_page.page.evaluate("() => { window.lose = window.demo.gl.getExtension('WEBGL_lose_context'); window.lose.loseContext(); }")
+    error = demo_page.page.locator("#demo-error")
+    error.wait_for(state="visible")
+    assert "contexto WebGL" in error.inner_text()
+    with demo_page.page.expect_navigation():
+        demo_page.page.evaluate("() => window.lose.restoreContext()")
+    demo_page.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    demo_page.page.evaluate("window.demo.ready.then(() => true)")
+    demo_page.snapshot()

@@ -1,6 +1,6 @@
 import { orbitCamera, attachOrbitControls } from "./camera.js";
 import { createContext } from "./context.js";
-import { showError } from "./errors.js";
+import { DemoError, showError } from "./errors.js";
 import { createTranslator } from "./i18n.js";
 import { loadBufferViews } from "./bufferView.js";
 import { buildPanel } from "./panel.js";
@@ -66,7 +66,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     // Half to one and a half camera distances: the scene's depths, at good contrast.
     if (params.buffer === "depth") bufferViews.showDepth(0.5 * params.distance, 1.5 * params.distance);
     const glError = gl.getError();
-    if (glError !== gl.NO_ERROR) console.error(`WebGL error 0x${glError.toString(16)} in ${pageData.slug}`);
+    if (glError !== gl.NO_ERROR && !gl.isContextLost()) console.error(`WebGL error 0x${glError.toString(16)} in ${pageData.slug}`);
     lastFrames = frames;
     return frames;
   }
@@ -200,6 +200,13 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
       return times;
     },
   };
+  // A lost context (GPU reset, too many tabs) loses every buffer and program:
+  // say so, and start again from the same URL when the browser gives it back.
+  canvas.addEventListener("webglcontextlost", (event) => {
+    event.preventDefault();
+    showError(errorBox, new DemoError("error.context-lost"), t);
+  });
+  canvas.addEventListener("webglcontextrestored", () => location.reload());
   attachOrbitControls(canvas, () => params, (partial) => demo.set(partial), (x, y) => {
     showPixel(inspector, demo.pixel(x, y), x, y, t);
   });
