@@ -14,8 +14,8 @@ export const LIGHT = {
   specular: [0.9, 0.9, 0.9],
 };
 
-// The lecture's example: alpha 0.3, 0.5 and 0.7.
-export const LECTURE_ALPHA = { red: 0.3, green: 0.5, blue: 0.7, cyan: 0.5, yellow: 0.5 };
+// The cubes carry the lecture's example, alpha 0.3, 0.5 and 0.7; the crossing panes 0.5.
+export const DEFAULT_ALPHA = { red: 0.3, green: 0.5, blue: 0.7, cyan: 0.5, yellow: 0.5 };
 
 const matte = (r, g, b) => ({
   ambient: [r, g, b],
@@ -57,7 +57,7 @@ export async function init(gl) {
 // The selected object takes the alpha parameter; the others keep the lecture's.
 function materialOf(object, params) {
   if (!object.transparent) return object.material;
-  const alpha = object.name === params.selected ? params.alpha : LECTURE_ALPHA[object.name];
+  const alpha = object.name === params.selected ? params.alpha : DEFAULT_ALPHA[object.name];
   return { ...object.material, alpha };
 }
 
@@ -159,7 +159,7 @@ export function views(params) {
 }
 
 // Choosing another object in the panel brings its own alpha to the slider.
-export const panelLinks = { selected: (name) => ({ alpha: LECTURE_ALPHA[name] }) };
+export const panelLinks = { selected: (name) => ({ alpha: DEFAULT_ALPHA[name] }) };
 
 export function info({ objects }, frame) {
   const transparent = objects.filter((object) => object.transparent);
