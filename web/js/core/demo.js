@@ -230,7 +230,6 @@ function fitCanvas(canvas, params, panels = 1) {
     canvas.style.height = `${height}px`;
   } else {
     canvas.style.width = "100%";
-    canvas.style.height = "";
     const cssWidth = canvas.parentElement.clientWidth || 640;
     width = Math.round(cssWidth * devicePixelRatio);
     height = Math.round(cssWidth * aspect * devicePixelRatio);
