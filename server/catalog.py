@@ -50,6 +50,11 @@ class Demo:
     def summary_key(self) -> str:
         return f"demo.{self.slug}.summary"
 
+    @property
+    def canvas_key(self) -> str:
+        """What the canvas shows, for the text alternative of a built lesson."""
+        return f"demo.{self.slug}.canvas"
+
 
 # Parameters every built demo understands: camera, canvas size and animation.
 COMMON_PARAMS: tuple[Param, ...] = (
@@ -59,7 +64,7 @@ COMMON_PARAMS: tuple[Param, ...] = (
     Param("width", "int", None, 16, 4096, 1, nullable=True, group="view"),
     Param("height", "int", None, 16, 4096, 1, nullable=True, group="view"),
     Param("animate", "bool", False, group="view"),
-    Param("buffer", "choice", "color", choices=("color", "depth"), group="view"),
+    Param("buffer", "choice", "color", choices=("color", "depth", "stencil"), group="view"),
 )
 
 TRANSPARENCY_PARAMS: tuple[Param, ...] = (
@@ -73,13 +78,41 @@ TRANSPARENCY_PARAMS: tuple[Param, ...] = (
     Param("blend", "choice", "over", choices=("over", "swapped"), group="mistakes"),
 )
 
+# The default light hangs the shadow of the tall caster past the floor's far edge,
+# so stencil=off shows its mistake at once.
+PROJECTIVE_SHADOW_PARAMS: tuple[Param, ...] = (
+    Param("lightX", "number", -1.5, -6.0, 6.0, 0.1),
+    Param("lightY", "number", 5.0, 1.5, 10.0, 0.1),
+    Param("lightZ", "number", 1.0, -6.0, 6.0, 0.1),
+    Param("shadowAlpha", "number", 0.6, 0.0, 1.0, 0.01),
+    Param("stencil", "choice", "on", choices=("on", "off"), group="mistakes"),
+    Param("doubleBlend", "choice", "off", choices=("off", "on"), group="mistakes"),
+    Param("polygonOffset", "choice", "on", choices=("on", "off"), group="mistakes"),
+)
+
+SHADOW_MAPPING_PARAMS: tuple[Param, ...] = (
+    Param("light", "choice", "spot", choices=("spot", "directional")),
+    Param("lightX", "number", 3.0, -8.0, 8.0, 0.1),
+    Param("lightY", "number", 6.0, 1.5, 12.0, 0.1),
+    Param("lightZ", "number", 2.0, -8.0, 8.0, 0.1),
+    Param("pcf", "choice", "3", choices=("1", "3", "5", "7")),
+    Param("filter", "choice", "nearest", choices=("nearest", "linear")),
+    Param("mapSize", "int", 1024, 64, 4096, 64, group="mistakes"),
+    Param("bias", "number", 0.002, 0.0, 0.1, 0.0005, group="mistakes"),
+    Param("slopeBias", "number", 0.002, 0.0, 0.1, 0.0005, group="mistakes"),
+    Param("cullFrontInDepthPass", "choice", "off", choices=("off", "on"), group="mistakes"),
+    Param("view", "choice", "scene", choices=("scene", "shadow-map", "light"), group="view"),
+    Param("inset", "choice", "on", choices=("on", "off"), group="view"),
+    Param("frustum", "choice", "off", choices=("off", "on"), group="view"),
+)
+
 # The lecture's sections, in its order; "intro" has text but no demo.
 SECTIONS: tuple[str, ...] = ("intro", "transparency", "shadows", "mirrors", "ambient-occlusion")
 
 DEMOS: tuple[Demo, ...] = (
     Demo("transparency", "transparency", built=True, params=TRANSPARENCY_PARAMS + COMMON_PARAMS),
-    Demo("projective-shadows", "shadows", built=False),
-    Demo("shadow-mapping", "shadows", built=False),
+    Demo("projective-shadows", "shadows", built=False, params=PROJECTIVE_SHADOW_PARAMS + COMMON_PARAMS),
+    Demo("shadow-mapping", "shadows", built=False, params=SHADOW_MAPPING_PARAMS + COMMON_PARAMS),
     Demo("mirrors", "mirrors", built=False),
     Demo("ssao", "ambient-occlusion", built=False),
 )

@@ -1,21 +1,33 @@
 """Analytic oracle: what every pixel must be, computed in numpy from the lecture.
 
-Rays are cast through pixel centres with the demo's own camera matrices; each
-object (all are cubes or planes) is intersected exactly; the Phong model is
-evaluated at each hit; and the fragments are pushed through a small model of
-the per-fragment pipeline (culling, depth test with LESS, depth mask, blending
-with the lecture's formula (1), an 8-bit framebuffer). The draw sequence is
-built here from the parameters, independently of the JavaScript.
+Shared pieces that every lesson's oracle uses:
+
+- rays through pixel centres with the demo's own camera matrices (`camera_rays`), and
+  rays between points (`segment_crossings`, for shadow rays to a light);
+- exact intersection with the course's shapes, all placed by a model matrix: the
+  unit cube, the unit plane and the sphere of radius 0.5 (`hit_object`);
+- the Phong model of web/shaders/phong.frag, with an optional light visibility
+  (`phong`);
+- a model of the per-fragment pipeline (`Scene.render`): face culling, stencil
+  test and operations, depth test with LESS (and polygon offset), depth mask,
+  colour mask, blending with the lecture's formula (1) and an 8-bit framebuffer.
+
+Each lesson builds its draw sequence from the parameters here in Python,
+independently of the JavaScript.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
 # Lecture, "Ejemplo de transparencia": alpha 0.3, 0.5 and 0.7.
 LECTURE_ALPHAS = {"red": 0.3, "green": 0.5, "blue": 0.7}
+
+# Shadow rays start on a surface: crossings closer than this to either end do not count.
+SEGMENT_EPSILON = 1e-5
 
 
 def matrix(column_major: list[float]) -> np.ndarray:
@@ -24,9 +36,9 @@ def matrix(column_major: list[float]) -> np.ndarray:
 
 @dataclass
 class Rays:
-    origin: np.ndarray  # (3,) the eye
-    direction: np.ndarray  # (N, 3)
-    shape: tuple[int, int]  # (height, width) of the image they cover
+    origin: np.ndarray  # (3,) the eye, or (N, 3) one origin per ray
+    direction: np.ndarray  # (N, 3), unit length
+    shape: tuple[int, ...]  # (height, width) of the image they cover, or (N,)
 
 
 def camera_rays(view: list[float], projection: list[float], viewport: list[int]) -> Rays:
@@ -63,25 +75,22 @@ FACE_NORMALS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]
 
 
 def _to_object(model: np.ndarray, rays: Rays) -> tuple[np.ndarray, np.ndarray]:
+    """The rays in the shape's own space (not normalised: t keeps its world meaning)."""
     inverse = np.linalg.inv(model)
-    origin = inverse[:3, :3] @ rays.origin + inverse[:3, 3]
+    origin = rays.origin @ inverse[:3, :3].T + inverse[:3, 3]
     return origin, rays.direction @ inverse[:3, :3].T
 
 
-def _world_normals(model: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def _hit(model, rays, t, faces, local_normals) -> Hit:
     normal_matrix = np.linalg.inv(model[:3, :3]).T
-    normals = FACE_NORMALS[np.maximum(faces, 0)] @ normal_matrix.T
-    return normals / np.linalg.norm(normals, axis=1, keepdims=True)
-
-
-def _hit(model, rays, t, faces) -> Hit:
-    normals = _world_normals(model, faces)
+    normals = local_normals @ normal_matrix.T
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     front = np.einsum("ij,ij->i", normals, rays.direction) < 0
     return Hit(t, np.where(np.isnan(t), -1, faces), normals, front)
 
 
-def hit_cube(model: np.ndarray, rays: Rays) -> tuple[Hit, Hit]:
-    """Entry and exit of the unit cube [-0.5, 0.5]^3 placed by `model` (slab method)."""
+def _cube_span(model: np.ndarray, rays: Rays):
+    """Where each ray enters and leaves the unit cube [-0.5, 0.5]^3 (slab method), and through which faces."""
     origin, direction = _to_object(model, rays)
     with np.errstate(divide="ignore", invalid="ignore"):
         t1 = (-0.5 - origin) / direction
@@ -90,29 +99,114 @@ def hit_cube(model: np.ndarray, rays: Rays) -> tuple[Hit, Hit]:
     t_in, t_out = near.max(axis=1), far.min(axis=1)
     axis_in, axis_out = near.argmax(axis=1), far.argmin(axis=1)
     rows = np.arange(len(direction))
-    positive_dir_in = direction[rows, axis_in] > 0
-    positive_dir_out = direction[rows, axis_out] > 0
-    face_in = 2 * axis_in + positive_dir_in  # entering through the −axis face when moving along +axis
-    face_out = 2 * axis_out + ~positive_dir_out
-    hit = (t_out > t_in) & (t_in > 0)
+    face_in = 2 * axis_in + (direction[rows, axis_in] > 0)  # entering through the −axis face when moving along +axis
+    face_out = 2 * axis_out + ~(direction[rows, axis_out] > 0)
+    return t_in, t_out, t_out > t_in, face_in, face_out
+
+
+def _sphere_span(model: np.ndarray, rays: Rays):
+    """Where each ray enters and leaves the sphere of radius 0.5 at the origin."""
+    origin, direction = _to_object(model, rays)
+    a = np.einsum("ij,ij->i", direction, direction)
+    b = np.einsum("ij,ij->i", np.broadcast_to(origin, direction.shape), direction)
+    c = np.einsum("ij,ij->i", *(2 * [np.broadcast_to(origin, direction.shape)])) - 0.25
+    discriminant = b * b - a * c
+    root = np.sqrt(np.maximum(discriminant, 0))
+    zeros = np.zeros(len(a), dtype=np.int64)
+    return (-b - root) / a, (-b + root) / a, discriminant > 0, zeros, zeros + 1
+
+
+def _sphere_normals(model, rays, t) -> np.ndarray:
+    origin, direction = _to_object(model, rays)
+    return origin + np.nan_to_num(t)[:, None] * direction  # the point itself, radius 0.5
+
+
+def hit_cube(model: np.ndarray, rays: Rays) -> tuple[Hit, Hit]:
+    """Entry and exit of the unit cube placed by `model`, for rays that start outside it."""
+    t_in, t_out, crosses, face_in, face_out = _cube_span(model, rays)
+    hit = crosses & (t_in > 0)
     return (
-        _hit(model, rays, np.where(hit, t_in, np.nan), face_in),
-        _hit(model, rays, np.where(hit, t_out, np.nan), face_out),
+        _hit(model, rays, np.where(hit, t_in, np.nan), face_in, FACE_NORMALS[face_in]),
+        _hit(model, rays, np.where(hit, t_out, np.nan), face_out, FACE_NORMALS[face_out]),
+    )
+
+
+def hit_sphere(model: np.ndarray, rays: Rays) -> tuple[Hit, Hit]:
+    """Entry and exit of the sphere (radius 0.5) placed by `model`, for rays that start outside it."""
+    t_in, t_out, crosses, face_in, face_out = _sphere_span(model, rays)
+    hit = crosses & (t_in > 0)
+    t_in, t_out = np.where(hit, t_in, np.nan), np.where(hit, t_out, np.nan)
+    return (
+        _hit(model, rays, t_in, face_in, _sphere_normals(model, rays, t_in)),
+        _hit(model, rays, t_out, face_out, _sphere_normals(model, rays, t_out)),
     )
 
 
 def hit_plane(model: np.ndarray, rays: Rays) -> Hit:
     """The unit square y = 0, |x|, |z| <= 0.5 placed by `model`; its only face faces +Y."""
     origin, direction = _to_object(model, rays)
+    origin = np.broadcast_to(origin, direction.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = -origin[1] / direction[:, 1]
+        t = -origin[:, 1] / direction[:, 1]
     local = origin + t[:, None] * direction
     inside = (t > 0) & (np.abs(local[:, 0]) <= 0.5) & (np.abs(local[:, 2]) <= 0.5)
-    return _hit(model, rays, np.where(inside, t, np.nan), np.full(len(t), 2))
+    faces = np.full(len(t), 2)
+    return _hit(model, rays, np.where(inside, t, np.nan), faces, FACE_NORMALS[faces])
 
 
-def phong(points, normals, eye, light: dict, material: dict) -> np.ndarray:
-    """web/shaders/phong.frag in world space (the same vectors, another frame)."""
+def hit_object(shape: str, model: np.ndarray, rays: Rays) -> list[Hit]:
+    """Every surface crossing of one of the course's shapes (info()["objects"][i]["shape"])."""
+    if shape == "cube":
+        return list(hit_cube(model, rays))
+    if shape == "sphere":
+        return list(hit_sphere(model, rays))
+    if shape == "plane":
+        return [hit_plane(model, rays)]
+    raise ValueError(f"the oracle has no shape «{shape}»")
+
+
+def segment_crossings(points: np.ndarray, target: np.ndarray, objects: list[dict]) -> np.ndarray:
+    """How many times the segment from each point to `target` (a light) crosses the
+    surfaces of `objects` (info() entries with shape and model), ends excluded. Zero
+    means the target is visible from the point: the exact shadow ray."""
+    to_target = np.asarray(target, dtype=np.float64) - points
+    length = np.linalg.norm(to_target, axis=1)
+    rays = Rays(points, to_target / length[:, None], (len(points),))
+    inside = lambda t: (t > SEGMENT_EPSILON) & (t < length - SEGMENT_EPSILON)  # noqa: E731
+    count = np.zeros(len(points), dtype=np.int64)
+    for obj in objects:
+        model = matrix(obj["model"])
+        if obj["shape"] == "plane":
+            count += inside(np.nan_to_num(hit_plane(model, rays).t))
+            continue
+        span = _cube_span if obj["shape"] == "cube" else _sphere_span
+        t_in, t_out, crosses, _, _ = span(model, rays)
+        count += crosses & inside(t_in)
+        count += crosses & inside(t_out)
+    return count
+
+
+def nearest_hit(hits: dict[str, list[Hit]], names: list[str] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per ray, the nearest surface among `names` (all by default): its t (inf on a
+    miss), its object's index in `names` (-1 on a miss) and its world normal."""
+    names = list(hits) if names is None else names
+    first = hits[names[0]][0]
+    t = np.full(len(first.t), np.inf)
+    which = np.full(len(first.t), -1)
+    normal = np.zeros((len(first.t), 3))
+    for index, name in enumerate(names):
+        for hit in hits[name]:
+            closer = hit.valid & (hit.t < t)
+            t = np.where(closer, hit.t, t)
+            which = np.where(closer, index, which)
+            normal = np.where(closer[:, None], hit.normal, normal)
+    return t, which, normal
+
+
+def phong(points, normals, eye, light: dict, material: dict, visibility=None) -> np.ndarray:
+    """web/shaders/phong.frag in world space (the same vectors, another frame).
+    `visibility` (per point, 0..1) scales the diffuse and specular terms: the light's
+    attenuation by a shadow; the ambient term is never shadowed."""
     tint = np.ones_like(points)
     if "checkerTint" in material:
         cells = np.floor(points[:, [0, 2]] / material["checkerSize"])
@@ -127,6 +221,9 @@ def phong(points, normals, eye, light: dict, material: dict) -> np.ndarray:
     R = 2 * n_dot_l[:, None] * normals - L
     r_dot_v = np.maximum(np.einsum("ij,ij->i", R, V), 0)
     specular = np.where(n_dot_l > 0, r_dot_v ** material["shininess"], 0)
+    if visibility is not None:
+        lit = lit * visibility
+        specular = specular * visibility
     colour = (
         np.asarray(material["ambient"]) * tint * light["ambient"]
         + np.asarray(material["diffuse"]) * tint * light["diffuse"] * lit[:, None]
@@ -140,7 +237,48 @@ def over(source, alpha, destination) -> np.ndarray:
     return alpha * source + (1 - alpha) * destination
 
 
+STENCIL_FUNCS = {
+    "never": lambda ref, value: np.zeros_like(value, dtype=bool),
+    "less": lambda ref, value: ref < value,
+    "lequal": lambda ref, value: ref <= value,
+    "greater": lambda ref, value: ref > value,
+    "gequal": lambda ref, value: ref >= value,
+    "equal": lambda ref, value: ref == value,
+    "notequal": lambda ref, value: ref != value,
+    "always": lambda ref, value: np.ones_like(value, dtype=bool),
+}
+
+
 @dataclass(frozen=True)
+class Stencil:
+    """gl.stencilFunc(func, ref, mask), gl.stencilOp(fail, zfail, zpass) and gl.stencilMask(write_mask)."""
+
+    func: str = "always"
+    ref: int = 0
+    mask: int = 0xFF
+    fail: str = "keep"
+    zfail: str = "keep"
+    zpass: str = "keep"
+    write_mask: int = 0xFF
+
+    def passes(self, stencil: np.ndarray) -> np.ndarray:
+        return STENCIL_FUNCS[self.func](self.ref & self.mask, stencil & self.mask)
+
+    def apply(self, op: str, stencil: np.ndarray) -> np.ndarray:
+        value = {
+            "keep": stencil,
+            "zero": np.zeros_like(stencil),
+            "replace": np.full_like(stencil, self.ref),
+            "incr": np.minimum(stencil + 1, 255),
+            "decr": np.maximum(stencil - 1, 0),
+            "invert": ~stencil & 0xFF,
+            "incr_wrap": (stencil + 1) & 0xFF,
+            "decr_wrap": (stencil - 1) & 0xFF,
+        }[op]
+        return (stencil & ~self.write_mask & 0xFF) | (value & self.write_mask)
+
+
+@dataclass(frozen=True, eq=False)
 class Draw:
     """One drawSolid() call and the GL state it runs with."""
 
@@ -148,11 +286,27 @@ class Draw:
     cull: str | None = None  # None, "front" or "back"
     blend: str | None = None  # None, "over" or "swapped"
     depth_write: bool = True
+    depth_test: bool = True  # gl.depthFunc(gl.LESS) when enabled
+    polygon_offset: bool = False  # pulled towards the camera: passes LESS against its own plane
+    stencil: Stencil | None = None  # None: the stencil test is disabled
+    colour_write: bool = True  # gl.colorMask
+    colour: tuple[float, float, float] | None = None  # an unlit colour instead of Phong
+    alpha: float | None = None  # instead of the material's alpha
+    visibility: Callable[[np.ndarray], np.ndarray] | None = None  # light visibility at world points
 
 
 def quantize(colour: np.ndarray) -> np.ndarray:
     """What an 8-bit framebuffer keeps of a colour."""
     return np.round(np.clip(colour, 0, 1) * 255) / 255
+
+
+@dataclass
+class Buffers:
+    """What the framebuffer holds after a sequence of draws, one entry per pixel."""
+
+    colour: np.ndarray  # (N, 3) in [0, 1], 8-bit steps
+    depth: np.ndarray  # (N,) ray t, inf where nothing was written
+    stencil: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # (N,) 0..255
 
 
 class Scene:
@@ -165,10 +319,19 @@ class Scene:
         self.viewport = view["viewport"]
         self.view = matrix(view["view"])
         self.objects = {obj["name"]: obj for obj in info["objects"]}
-        self.hits: dict[str, list[Hit]] = {}
-        for obj in info["objects"]:
-            model = matrix(obj["model"])
-            self.hits[obj["name"]] = list(hit_cube(model, self.rays)) if obj["shape"] == "cube" else [hit_plane(model, self.rays)]
+        self.hits: dict[str, list[Hit]] = {
+            obj["name"]: hit_object(obj["shape"], matrix(obj["model"]), self.rays) for obj in info["objects"]
+        }
+
+    def add_surface(self, name: str, hits: list[Hit], material: dict | None = None) -> None:
+        """A surface that is not one of info()'s objects (a projected shadow object): its
+        fragments are `hits`, drawn in list order within one draw call."""
+        self.objects[name] = {"name": name, "shape": "surface", "transparent": False, "material": material or {}}
+        self.hits[name] = hits
+
+    def points(self, t: np.ndarray) -> np.ndarray:
+        """The world points at distance t along every ray."""
+        return self.rays.origin + np.nan_to_num(t, posinf=0.0)[:, None] * self.rays.direction
 
     def view_depth(self, name: str) -> float:
         centre = self.view @ matrix(self.objects[name]["model"])[:, 3]
@@ -176,42 +339,64 @@ class Scene:
 
     def render(self, draws: list[Draw], background) -> np.ndarray:
         """Runs the draws through the per-fragment pipeline; returns an (H, W, 3) image in [0, 1]."""
-        return self._run(draws, background)[0].reshape(*self.rays.shape, 3)
+        return self.run(draws, background).colour.reshape(*self.rays.shape, 3)
 
     def eye_depth(self, draws: list[Draw]) -> np.ndarray:
         """The depth buffer the draws leave, as eye-space depth (inf where nothing was written)."""
-        t = self._run(draws, (0, 0, 0))[1]
+        t = self.run(draws, (0, 0, 0)).depth
         forward = -self.view[2, :3]  # the camera looks down −z of view space
         return (t * (self.rays.direction @ forward)).reshape(self.rays.shape)
 
-    def _run(self, draws: list[Draw], background) -> tuple[np.ndarray, np.ndarray]:
+    def stencil_buffer(self, draws: list[Draw]) -> np.ndarray:
+        """The stencil buffer the draws leave (cleared to 0), as an (H, W) image of values."""
+        return self.run(draws, (0, 0, 0)).stencil.reshape(self.rays.shape)
+
+    def run(self, draws: list[Draw], background) -> Buffers:
         count = len(self.rays.direction)
         colour = np.tile(quantize(np.asarray(background, dtype=np.float64)), (count, 1))
         depth = np.full(count, np.inf)
+        stencil = np.zeros(count, dtype=np.int64)
         for draw in draws:
             material = self.objects[draw.name]["material"]
             # Within one draw call fragments arrive in triangle (face) order.
-            for slot in self._face_ordered(self.hits[draw.name]):
-                t, normal, front, valid = slot
+            for t, normal, front, valid in self._face_ordered(self.hits[draw.name]):
                 keep = valid & ~np.isnan(t)
                 if draw.cull == "front":
                     keep &= ~front
                 elif draw.cull == "back":
                     keep &= front
-                keep &= t < depth  # gl.depthFunc(gl.LESS)
+                if draw.stencil is not None:
+                    passes = draw.stencil.passes(stencil)
+                    stencil = np.where(keep & ~passes, draw.stencil.apply(draw.stencil.fail, stencil), stencil)
+                    keep &= passes
+                test_t = np.nan_to_num(t * (1 - 1e-6) if draw.polygon_offset else t, nan=np.inf)
+                depth_passes = (test_t < depth) if draw.depth_test else np.ones(count, dtype=bool)
+                if draw.stencil is not None:
+                    stencil = np.where(keep & ~depth_passes, draw.stencil.apply(draw.stencil.zfail, stencil), stencil)
+                    stencil = np.where(keep & depth_passes, draw.stencil.apply(draw.stencil.zpass, stencil), stencil)
+                keep &= depth_passes
                 if not keep.any():
                     continue
-                points = self.rays.origin + t[keep, None] * self.rays.direction[keep]
-                source = phong(points, normal[keep], self.rays.origin, self.info["light"], material)
-                alpha = material["alpha"]
-                if draw.blend == "over":
-                    source = over(source, alpha, colour[keep])
-                elif draw.blend == "swapped":
-                    source = over(source, 1 - alpha, colour[keep])
-                colour[keep] = quantize(source)
-                if draw.depth_write:
-                    depth[keep] = t[keep]
-        return colour, depth
+                if draw.colour_write:
+                    colour[keep] = quantize(self._shade(draw, material, keep, t, normal, colour[keep]))
+                if draw.depth_write and draw.depth_test:  # no depth test, no depth writes either
+                    depth[keep] = test_t[keep]
+        return Buffers(colour, depth, stencil)
+
+    def _shade(self, draw: Draw, material: dict, keep, t, normal, destination) -> np.ndarray:
+        """The fragment's colour (Phong, or the draw's unlit colour) blended with `destination`."""
+        points = self.rays.origin + t[keep, None] * self.rays.direction[keep]
+        if draw.colour is not None:
+            source = np.tile(np.asarray(draw.colour, dtype=np.float64), (len(points), 1))
+        else:
+            visibility = draw.visibility(points) if draw.visibility is not None else None
+            source = phong(points, normal[keep], self.rays.origin, self.info["light"], material, visibility)
+        alpha = draw.alpha if draw.alpha is not None else material.get("alpha", 1.0)
+        if draw.blend == "over":
+            return over(source, alpha, destination)
+        if draw.blend == "swapped":
+            return over(source, 1 - alpha, destination)
+        return source
 
     def render_depth_sorted(self, opaque: list[str], transparent: list[str], background) -> np.ndarray:
         """The image sorting could never give for crossing objects: opaque first, then
@@ -237,10 +422,11 @@ class Scene:
 
     @staticmethod
     def _face_ordered(hits: list[Hit]):
-        """The object's fragments of each pixel, lower face index first (mesh order)."""
-        if len(hits) == 1:
-            hit = hits[0]
-            yield hit.t, hit.normal, hit.front_facing, hit.valid
+        """The object's fragments of each pixel, lower face index first (mesh order) for a
+        shape's two crossings; other surfaces in the order they were given."""
+        if len(hits) != 2:
+            for hit in hits:
+                yield hit.t, hit.normal, hit.front_facing, hit.valid
             return
         a, b = hits
         a_first = (a.face <= b.face)[:, None]

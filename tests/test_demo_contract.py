@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 from urllib.parse import parse_qs, urlparse
 
@@ -278,3 +279,18 @@ def test_a_lost_context_is_reported_and_restored(demo_page):
     demo_page.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
     demo_page.page.evaluate("window.demo.ready.then(() => true)")
     demo_page.snapshot()
+
+
+def test_stencil_view_paints_each_value_and_counts_it(demo_page):
+    """buffer=stencil paints every stencil value in the palette's colour; the transparency
+    lesson never writes the stencil, so every pixel holds 0 and the legend says so."""
+    demo_page.open("transparency", {"buffer": "stencil"}, width=120, height=90)
+    shot = demo_page.page.evaluate("() => window.demo.snapshot()")  # one colour: not snapshot()'s "not blank"
+    image = np.frombuffer(base64.b64decode(shot["rgba"]), np.uint8).reshape(90, 120, 4)
+    view = demo_page.info()["stencilView"]
+    assert (image[..., :3] == view["palette"][0]).all()
+    assert view["counts"] == [120 * 90] + [0] * (len(view["palette"]) - 1)
+    legend = demo_page.page.locator("#demo-legend")
+    assert legend.is_visible() and "0: 10.800 px" in legend.inner_text()
+    demo_page.set(buffer="color")
+    assert legend.is_hidden() and "stencilView" not in demo_page.info()

@@ -17,6 +17,8 @@ from server.listings import region
 
 ROOT = Path(__file__).resolve().parent.parent
 SLUGS = ["transparency", "projective-shadows", "shadow-mapping", "mirrors", "ssao"]
+BUILT = [demo.slug for demo in DEMOS if demo.built]
+COMING = [slug for slug in SLUGS if slug not in BUILT]
 
 
 @pytest.fixture(scope="module")
@@ -38,10 +40,11 @@ def test_index_lists_the_lessons_in_the_lectures_order(client):
     positions = [html.index(f". {title}</h2>") for title in titles]
     assert positions == sorted(positions)
     assert [match for match in re.findall(r'data-slug="([^"]+)"', html)] == SLUGS
-    assert 'href="/demos/transparency?lang=es"' in html
-    for coming in SLUGS[1:]:  # not linked to a page that does not exist
+    for built in BUILT:
+        assert f'href="/demos/{built}?lang=es"' in html
+    for coming in COMING:  # not linked to a page that does not exist
         assert f'href="/demos/{coming}' not in html
-    assert html.count("Próximamente") == 4
+    assert html.count("Próximamente") == len(COMING)
 
 
 def test_index_thumbnails_exist(client):
@@ -89,7 +92,7 @@ def test_unknown_lesson_is_a_spanish_404(client):
     assert "Página no encontrada" in response.text and "«teapot»" in response.text
 
 
-@pytest.mark.parametrize("slug", SLUGS[1:])
+@pytest.mark.parametrize("slug", COMING)
 def test_lessons_not_built_yet_are_404_pages_that_say_so(client, slug):
     response = client.get(f"/demos/{slug}")
     assert response.status_code == 404
@@ -99,7 +102,8 @@ def test_lessons_not_built_yet_are_404_pages_that_say_so(client, slug):
 def test_api_catalog_schema(client):
     demos = client.get("/api/demos").json()["demos"]
     assert [demo["slug"] for demo in demos] == SLUGS
-    assert [demo["status"] for demo in demos] == ["built", "coming", "coming", "coming", "coming"]
+    assert [demo["status"] for demo in demos] == ["built" if slug in BUILT else "coming" for slug in SLUGS]
+    assert "transparency" in BUILT
     for demo in demos:
         assert demo["title"]["es"] and demo["title"]["en"]
         for param in demo["params"]:
@@ -193,7 +197,7 @@ def test_message_catalog_is_complete_and_every_key_used_exists():
     for path in list((ROOT / "server" / "templates").rglob("*.html")) + list((ROOT / "web" / "js").rglob("*.js")):
         used |= set(re.findall(r'\bt\(\s*"([a-z][\w.-]+)"\s*[,)]', path.read_text()))  # literal keys only
     for demo in DEMOS:
-        used |= {demo.title_key, demo.summary_key}
+        used |= {demo.title_key, demo.summary_key} | ({demo.canvas_key} if demo.built else set())
         for param in demo.params:
             used.add(param.label_key)
             used |= {param.choice_key(choice) for choice in param.choices}

@@ -40,6 +40,7 @@ function followFrame(params, info) {
   status.textContent = info.drawOrder
     ? `${t("status.draw-order")} ${info.drawOrder.map((name) => t(`object.${name}`)).join(" → ")}`
     : "";
+  describeCanvas(params);
   const values = lesson.formulaValues?.(params) ?? {};
   document.querySelectorAll("[data-template]").forEach((element) => {
     const tex = element.dataset.template.replace(/%(\w+)%/g, (_, name) => values[name] ?? name);
@@ -57,6 +58,19 @@ function followFrame(params, info) {
   });
 }
 
+// The canvas's text alternative: the scene (from the template) and what the current
+// parameters change in it: the buffer shown and every mistake switched on.
+function describeCanvas(params) {
+  const label = (param, value) => param.choices?.find((choice) => choice.value === value)?.label[pageData.lang] ?? String(value);
+  const changed = pageData.demo.params.filter(
+    (param) => (param.group === "mistakes" || param.name === "buffer" || param.name === "view") && params[param.name] !== param.default,
+  );
+  const parts = changed.map((param) => `${param.label[pageData.lang]}: ${label(param, params[param.name])}`);
+  document.querySelector("#demo-description .state").textContent = parts.length
+    ? `${t("canvas.changed")} ${parts.join("; ")}.`
+    : t("canvas.correct");
+}
+
 await runDemo(
   lesson,
   pageData,
@@ -67,6 +81,7 @@ await runDemo(
     overlay: document.getElementById("demo-overlay"),
     error: errorBox,
     inspector: document.getElementById("demo-pixel"),
+    legend: document.getElementById("demo-legend"),
   },
   followFrame,
 );

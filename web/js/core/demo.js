@@ -2,7 +2,7 @@ import { orbitCamera, attachOrbitControls } from "./camera.js";
 import { createContext } from "./context.js";
 import { DemoError, showError } from "./errors.js";
 import { createTranslator } from "./i18n.js";
-import { loadBufferViews } from "./bufferView.js";
+import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
 import { readImage } from "./snapshot.js";
@@ -15,7 +15,7 @@ const ANIMATION_DEGREES_PER_SECOND = 20;
 // state, frame), drawPlain(gl, state, frame), info(state, frame) and optionally
 // views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
 export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
-  const { canvas, panel, warnings: warningBox, overlay, error: errorBox, inspector } = elements;
+  const { canvas, panel, warnings: warningBox, overlay, error: errorBox, inspector, legend } = elements;
   const t = createTranslator(pageData.messages);
   const schema = pageData.demo.params;
   const byName = new Map(schema.map((param) => [param.name, param]));
@@ -65,12 +65,14 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     gl.disable(gl.SCISSOR_TEST);
     // Half to one and a half camera distances: the scene's depths, at good contrast.
     if (params.buffer === "depth") bufferViews.showDepth(0.5 * params.distance, 1.5 * params.distance);
+    stencilCounts = params.buffer === "stencil" ? bufferViews.showStencil() : null;
     const glError = gl.getError();
     if (glError !== gl.NO_ERROR && !gl.isContextLost()) console.error(`WebGL error 0x${glError.toString(16)} in ${pageData.slug}`);
     lastFrames = frames;
     return frames;
   }
   let lastFrames = [];
+  let stencilCounts = null;
 
   // Frames are drawn in requestAnimationFrame; every promise waiting for the next
   // frame settles after it (and rejects if drawing it failed).
@@ -128,6 +130,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
 
   function refreshPage() {
     showLabels(overlay, lastFrames, canvas, t);
+    showStencilLegend(legend, stencilCounts, t);
     onFrame(params, demo.info());
   }
 
@@ -171,6 +174,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
           projection: Array.from(frame.projection),
           params: frame.params,
         })),
+        ...(stencilCounts && { stencilView: { palette: STENCIL_PALETTE, counts: [...stencilCounts] } }),
         ...lesson.info(state, first),
       };
     },
@@ -256,6 +260,25 @@ function showPixel(element, [r, g, b], x, y, t) {
   swatch.style.background = `rgb(${r}, ${g}, ${b})`;
   const unit = (value) => (value / 255).toFixed(3);
   element.replaceChildren(swatch, t("inspector.pixel", { x, y, r, g, b, rf: unit(r), gf: unit(g), bf: unit(b) }));
+}
+
+// The stencil view's key: each value's colour and how many pixels hold it.
+function showStencilLegend(legend, counts, t) {
+  legend.hidden = !counts;
+  if (!counts) return;
+  const title = document.createElement("span");
+  title.textContent = t("legend.stencil");
+  const items = STENCIL_PALETTE.map(([r, g, b], value) => {
+    const item = document.createElement("span");
+    item.className = counts[value] ? "legend-item" : "legend-item empty";
+    const swatch = document.createElement("span");
+    swatch.className = "swatch";
+    swatch.style.background = `rgb(${r}, ${g}, ${b})`;
+    const name = value === STENCIL_PALETTE.length - 1 ? `≥ ${value}` : String(value);
+    item.append(swatch, t("legend.stencil-value", { value: name, pixels: counts[value].toLocaleString() }));
+    return item;
+  });
+  legend.replaceChildren(title, ...items);
 }
 
 function showLabels(overlay, frames, canvas, t) {

@@ -37,6 +37,41 @@ export const exampleCube = model("cube", [
 // Unit square on the XZ plane (y = 0), facing +Y.
 export const examplePlane = model("plane", [face([0, 0, 0], [0, 0, 1], [1, 0, 0], [0, 1, 0])]);
 
+// Sphere of radius 0.5 centred at the origin (the unit cube's inscribed sphere), as
+// `stacks` rings of `slices` quads, counter-clockwise seen from outside. The normal
+// of each vertex is its position scaled to unit length: per-fragment lighting then
+// looks round even though the triangles are flat.
+export function sphere(slices = 64, stacks = 32) {
+  const vertices = [];
+  const normals = [];
+  for (let stack = 0; stack <= stacks; stack++) {
+    const polar = (stack / stacks) * Math.PI; // 0 at +Y, π at −Y
+    for (let slice = 0; slice <= slices; slice++) {
+      const azimuth = (slice / slices) * 2 * Math.PI;
+      const normal = [Math.sin(polar) * Math.sin(azimuth), Math.cos(polar), Math.sin(polar) * Math.cos(azimuth)];
+      normals.push(...normal);
+      vertices.push(...normal.map((n) => 0.5 * n));
+    }
+  }
+  const indices = [];
+  const ring = slices + 1;
+  for (let stack = 0; stack < stacks; stack++) {
+    for (let slice = 0; slice < slices; slice++) {
+      const top = stack * ring + slice;
+      const bottom = top + ring;
+      indices.push(top, bottom, bottom + 1, top, bottom + 1, top + 1);
+    }
+  }
+  return {
+    name: "sphere",
+    vertices: new Float32Array(vertices),
+    normals: new Float32Array(normals),
+    indices: new Uint16Array(indices),
+  };
+}
+
+export const exampleSphere = sphere();
+
 export function createMesh(gl, geometry) {
   const vao = gl.createVertexArray();
   gl.bindVertexArray(vao);
