@@ -20,7 +20,7 @@ py_stamp=$(stamp pyproject.toml)
 if [ "$(cat .venv/.installed 2>/dev/null)" != "$py_stamp" ]; then
     echo "setup: installing Python dependencies"
     .venv/bin/python -m pip install --quiet --upgrade pip
-    .venv/bin/python -m pip install --quiet -e ".[test]"
+    .venv/bin/python -m pip install --quiet -e ".[test,bench]"
     echo "$py_stamp" > .venv/.installed
 fi
 

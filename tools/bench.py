@@ -1,11 +1,14 @@
 """Benchmark: median milliseconds per frame of every built demo, at its defaults and
 its major variants, next to one plain pass of the same scene (every object drawn
-once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium.
+once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium; and how
+the cost of a lesson grows with one parameter (shadow mapping: the map's size and
+the PCF kernel), at 512×512.
 
     bash scripts/bench.sh [--frames N]
 
-Writes bench/results.json and bench/results.md, and puts the table in README.md
-(between its bench:start and bench:end markers). Each frame is timed in the page
+Writes bench/results.json, bench/results.md and one plot per sweep
+(bench/<demo>-<parameter>.png), and puts the tables in README.md (between its
+bench:start and bench:end markers). Each frame is timed in the page
 (demo.timeFrames) with a 1×1 readPixels after it, so the GPU work is included.
 """
 
@@ -19,11 +22,15 @@ import re
 import statistics
 from pathlib import Path
 
-from playwright.sync_api import sync_playwright
+import matplotlib
 
-from server.catalog import DEMOS
-from tools.browser import launch
-from tools.live_server import live_server
+matplotlib.use("Agg")  # no screen: draw straight to PNG
+import matplotlib.pyplot as plt  # noqa: E402
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+from server.catalog import DEMOS  # noqa: E402
+from tools.browser import launch  # noqa: E402
+from tools.live_server import live_server  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "bench"
@@ -39,9 +46,32 @@ VARIANTS: dict[str, dict[str, dict[str, str]]] = {
         "depthWrite=on": {"depthWrite": "on"},
         "buffer=depth": {"buffer": "depth"},
     },
+    "projective-shadows": {
+        "stencil=off": {"stencil": "off"},
+        "doubleBlend=on": {"doubleBlend": "on"},
+        "shadowAlpha=1": {"shadowAlpha": "1"},
+        "buffer=stencil": {"buffer": "stencil"},
+    },
+    "shadow-mapping": {
+        "pcf=1": {"pcf": "1"},
+        "pcf=7": {"pcf": "7"},
+        "filter=linear": {"filter": "linear"},
+        "light=directional": {"light": "directional"},
+        "mapSize=4096": {"mapSize": "4096"},
+        "view=shadow-map": {"view": "shadow-map"},
+        "inset=off": {"inset": "off"},
+    },
 }
-# Budgets from the issues, as a ratio to one plain pass.
-BUDGETS = {"transparency": 1.5}
+# Budgets from the issues, as a ratio to one plain pass, for the defaults.
+BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5}
+# How the cost grows with one parameter, the others at their defaults.
+SWEEPS: dict[str, dict[str, list[str]]] = {
+    "shadow-mapping": {
+        "mapSize": ["256", "512", "1024", "2048", "4096"],
+        "pcf": ["1", "3", "5", "7"],
+    },
+}
+SWEEP_SIZE = 512
 
 
 def measure(page, base: str, slug: str, size: int, params: dict, frames: int, plain: bool = False) -> float:
@@ -54,23 +84,36 @@ def measure(page, base: str, slug: str, size: int, params: dict, frames: int, pl
     return statistics.median(times)
 
 
+def timed(page, base: str, slug: str, size: int, params: dict, frames: int, plain_ms: float, **row) -> dict:
+    """One measurement as a result row, next to the plain pass it is compared with."""
+    ms = measure(page, base, slug, size, params, frames)
+    label = " ".join(str(value) for value in row.values())
+    print(f"{slug:18} {label:24} {size:5}  {ms:8.2f} ms  plain {plain_ms:8.2f} ms  ×{ms / plain_ms:.2f}")
+    return {"demo": slug, **row, "size": size, "ms": round(ms, 2), "plain_ms": round(plain_ms, 2),
+            "ratio": round(ms / plain_ms, 2)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30, help="frames timed per measurement (median reported)")
     args = parser.parse_args()
-    rows = []
+    rows, sweeps = [], []
+    built = [demo.slug for demo in DEMOS if demo.built]
     with live_server() as base, sync_playwright() as playwright:
         browser = launch(playwright)
         page = browser.new_page()
-        for demo in (demo for demo in DEMOS if demo.built):
-            variants = {"defaults": {}, **VARIANTS.get(demo.slug, {})}
+        for slug in built:
+            variants = {"defaults": {}, **VARIANTS.get(slug, {})}
             for size in SIZES:
-                plain = measure(page, base, demo.slug, size, {}, args.frames, plain=True)
+                plain = measure(page, base, slug, size, {}, args.frames, plain=True)
                 for name, params in variants.items():
-                    ms = measure(page, base, demo.slug, size, params, args.frames)
-                    rows.append({"demo": demo.slug, "variant": name, "size": size, "ms": round(ms, 2),
-                                 "plain_ms": round(plain, 2), "ratio": round(ms / plain, 2)})
-                    print(f"{demo.slug:14} {name:20} {size:5}  {ms:8.2f} ms  plain {plain:8.2f} ms  ×{ms / plain:.2f}")
+                    rows.append(timed(page, base, slug, size, params, args.frames, plain, variant=name))
+        for slug in (slug for slug in SWEEPS if slug in built):
+            plain = measure(page, base, slug, SWEEP_SIZE, {}, args.frames, plain=True)
+            for name, values in SWEEPS[slug].items():
+                for value in values:
+                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {name: value}, args.frames, plain,
+                                        parameter=name, value=value))
         renderer = page.evaluate(
             "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"
             " return d ? gl.getParameter(d.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }"
@@ -78,9 +121,12 @@ def main() -> None:
         machine = {"browser": browser.version, "renderer": renderer, "cores": os.cpu_count(), "platform": platform.platform()}
         browser.close()
     OUT.mkdir(exist_ok=True)
-    (OUT / "results.json").write_text(json.dumps({"machine": machine, "frames": args.frames, "results": rows}, indent=2) + "\n")
-    table = markdown(rows, machine, args.frames)
-    (OUT / "results.md").write_text(table)
+    (OUT / "results.json").write_text(
+        json.dumps({"machine": machine, "frames": args.frames, "results": rows, "sweeps": sweeps}, indent=2) + "\n"
+    )
+    plots = plot(sweeps)
+    table = markdown(rows, machine, args.frames) + sweep_markdown(sweeps, plots, folder="bench/")
+    (OUT / "results.md").write_text(markdown(rows, machine, args.frames) + sweep_markdown(sweeps, plots, folder=""))
     readme = README.read_text()
     README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2], readme, flags=re.S))
     print(f"wrote {OUT / 'results.json'}, {OUT / 'results.md'} and the table in {README.name}")
@@ -100,6 +146,45 @@ def markdown(rows: list[dict], machine: dict, frames: int) -> str:
             f"| {row['demo']} | {row['variant']} | {row['size']}² | {row['ms']:.2f} | {row['plain_ms']:.2f} "
             f"| {row['ratio']:.2f}× | {verdict} |"
         )
+    return "\n".join(lines) + "\n"
+
+
+def plot(sweeps: list[dict]) -> list[str]:
+    """One PNG per swept parameter: ms per frame against its value, with the plain pass."""
+    written = []
+    for demo, parameter in dict.fromkeys((row["demo"], row["parameter"]) for row in sweeps):
+        points = [row for row in sweeps if (row["demo"], row["parameter"]) == (demo, parameter)]
+        figure, axes = plt.subplots(figsize=(5.5, 3.4), dpi=110)
+        labels = [row["value"] for row in points]
+        axes.plot(labels, [row["ms"] for row in points], marker="o", label=f"{demo}, {parameter}")
+        axes.axhline(points[0]["plain_ms"], color="grey", linestyle="--", label="one plain pass")
+        budget = BUDGETS.get(demo)
+        if budget:
+            axes.axhline(budget * points[0]["plain_ms"], color="#c0392b", linestyle=":", label=f"budget ({budget}×)")
+        axes.set_xlabel(parameter)
+        axes.set_ylabel(f"ms per frame ({points[0]['size']}²)")
+        axes.set_ylim(bottom=0)
+        axes.grid(alpha=0.3)
+        axes.legend(fontsize=8)
+        figure.tight_layout()
+        name = f"{demo}-{parameter}.png"
+        figure.savefig(OUT / name)
+        plt.close(figure)
+        written.append(name)
+    return written
+
+
+def sweep_markdown(sweeps: list[dict], plots: list[str], folder: str) -> str:
+    """The sweep table and its plots, linked relative to the file they go in (`folder`)."""
+    if not sweeps:
+        return ""
+    lines = ["", "How the cost grows with one parameter (the others at their defaults):", "",
+             "| demo | parameter | value | size | ms/frame | one plain pass (ms) | ratio |", "|---|---|---|---|---|---|---|"]
+    for row in sweeps:
+        lines.append(f"| {row['demo']} | {row['parameter']} | {row['value']} | {row['size']}² | {row['ms']:.2f} "
+                     f"| {row['plain_ms']:.2f} | {row['ratio']:.2f}× |")
+    lines.append("")
+    lines += [f"![{name[:-4]}]({folder}{name})" for name in plots]
     return "\n".join(lines) + "\n"
 
 
