@@ -294,3 +294,38 @@ def test_stencil_view_paints_each_value_and_counts_it(demo_page):
     assert legend.is_visible() and "0: 10.800 px" in legend.inner_text()
     demo_page.set(buffer="color")
     assert legend.is_hidden() and "stencilView" not in demo_page.info()
+
+
+def test_stencil_view_counts_every_value_it_is_given(demo_page):
+    """The counting pass alone, on a stencil written by hand: ten vertical bands holding
+    0..9 (scissored gl.clear), painted and counted; 8 and 9 share the last colour."""
+    demo_page.open("transparency", width=100, height=20)
+    result = demo_page.page.evaluate(
+        """async () => {
+            const { loadBufferViews } = await import("/static/js/core/bufferView.js");
+            const { CONTEXT_ATTRIBUTES } = await import("/static/js/core/context.js");
+            const canvas = Object.assign(document.createElement("canvas"), { width: 100, height: 20 });
+            const gl = canvas.getContext("webgl2", CONTEXT_ATTRIBUTES);
+            const views = await loadBufferViews(gl);
+            views.target.resize(100, 20);
+            gl.bindFramebuffer(gl.FRAMEBUFFER, views.target.framebuffer);
+            gl.enable(gl.SCISSOR_TEST);
+            for (let value = 0; value < 10; value++) {
+                gl.scissor(10 * value, 0, 10, 20);
+                gl.clearStencil(value);
+                gl.clear(gl.STENCIL_BUFFER_BIT);
+            }
+            gl.disable(gl.SCISSOR_TEST);
+            const counts = views.showStencil();
+            const pixels = new Uint8Array(100 * 20 * 4);
+            gl.bindFramebuffer(gl.FRAMEBUFFER, views.target.framebuffer);
+            gl.readPixels(0, 0, 100, 20, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+            return { counts, row: Array.from(pixels.subarray(0, 400)), error: gl.getError() };
+        }"""
+    )
+    from_module = demo_page.page.evaluate("() => import('/static/js/core/bufferView.js').then((m) => m.STENCIL_PALETTE)")
+    assert result["error"] == 0
+    assert result["counts"] == [200] * 8 + [400]
+    row = np.array(result["row"]).reshape(100, 4)[:, :3]
+    for value in range(10):
+        assert (row[10 * value : 10 * value + 10] == from_module[min(value, 8)]).all(), value
