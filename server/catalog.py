@@ -79,27 +79,31 @@ TRANSPARENCY_PARAMS: tuple[Param, ...] = (
 )
 
 # The default light hangs the shadow of the tall caster past the floor's far edge,
-# so stencil=off shows its mistake at once.
+# so stencil=off shows its mistake at once, and its marker is in the default view.
+# lightY stays above every caster: a vertex above the light projects to its other side.
 PROJECTIVE_SHADOW_PARAMS: tuple[Param, ...] = (
     Param("lightX", "number", -1.5, -6.0, 6.0, 0.1),
-    Param("lightY", "number", 5.0, 1.5, 10.0, 0.1),
-    Param("lightZ", "number", 1.0, -6.0, 6.0, 0.1),
+    Param("lightY", "number", 3.6, 2.6, 10.0, 0.1),
+    Param("lightZ", "number", 0.6, -6.0, 6.0, 0.1),
     Param("shadowAlpha", "number", 0.6, 0.0, 1.0, 0.01),
     Param("stencil", "choice", "on", choices=("on", "off"), group="mistakes"),
     Param("doubleBlend", "choice", "off", choices=("off", "on"), group="mistakes"),
     Param("polygonOffset", "choice", "on", choices=("on", "off"), group="mistakes"),
 )
 
+# Shadow mapping: bias and slopeBias are in depth-texture units (0..1). The defaults
+# clear the acne of a 1024² map with PCF 3; bias=0 shows acne on the floor and bias
+# 0.03 or more detaches the shadows (peter-panning). A 64² map needs a far larger bias.
 SHADOW_MAPPING_PARAMS: tuple[Param, ...] = (
     Param("light", "choice", "spot", choices=("spot", "directional")),
-    Param("lightX", "number", 3.0, -8.0, 8.0, 0.1),
-    Param("lightY", "number", 6.0, 1.5, 12.0, 0.1),
-    Param("lightZ", "number", 2.0, -8.0, 8.0, 0.1),
+    Param("lightX", "number", -4.0, -8.0, 8.0, 0.1),
+    Param("lightY", "number", 5.0, 1.5, 12.0, 0.1),
+    Param("lightZ", "number", 0.5, -8.0, 8.0, 0.1),
     Param("pcf", "choice", "3", choices=("1", "3", "5", "7")),
     Param("filter", "choice", "nearest", choices=("nearest", "linear")),
     Param("mapSize", "int", 1024, 64, 4096, 64, group="mistakes"),
-    Param("bias", "number", 0.002, 0.0, 0.1, 0.0005, group="mistakes"),
-    Param("slopeBias", "number", 0.002, 0.0, 0.1, 0.0005, group="mistakes"),
+    Param("bias", "number", 0.003, 0.0, 0.1, 0.0005, group="mistakes"),
+    Param("slopeBias", "number", 0.001, 0.0, 0.02, 0.0001, group="mistakes"),
     Param("cullFrontInDepthPass", "choice", "off", choices=("off", "on"), group="mistakes"),
     Param("view", "choice", "scene", choices=("scene", "shadow-map", "light"), group="view"),
     Param("inset", "choice", "on", choices=("on", "off"), group="view"),
@@ -111,8 +115,8 @@ SECTIONS: tuple[str, ...] = ("intro", "transparency", "shadows", "mirrors", "amb
 
 DEMOS: tuple[Demo, ...] = (
     Demo("transparency", "transparency", built=True, params=TRANSPARENCY_PARAMS + COMMON_PARAMS),
-    Demo("projective-shadows", "shadows", built=False, params=PROJECTIVE_SHADOW_PARAMS + COMMON_PARAMS),
-    Demo("shadow-mapping", "shadows", built=False, params=SHADOW_MAPPING_PARAMS + COMMON_PARAMS),
+    Demo("projective-shadows", "shadows", built=True, params=PROJECTIVE_SHADOW_PARAMS + COMMON_PARAMS),
+    Demo("shadow-mapping", "shadows", built=True, params=SHADOW_MAPPING_PARAMS + COMMON_PARAMS),
     Demo("mirrors", "mirrors", built=False),
     Demo("ssao", "ambient-occlusion", built=False),
 )

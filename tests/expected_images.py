@@ -94,3 +94,16 @@ def check_expected(config: pytest.Config, name: str, actual: np.ndarray, rendere
         write_png(folder / "expected.png", expected)
         write_png(folder / "diff.png", result.diff)
         pytest.fail(f"{name}: {result} (see {folder})")
+
+
+def assert_each_mistake_rejected(demo_page, slug: str, golden: str, mistakes: dict[str, dict]) -> None:
+    """The lesson at its defaults matches tests/expected/<golden>.png, and every mistake
+    (name → parameters, each set alone from the defaults) is rejected by that image."""
+    expected = read_png(EXPECTED_DIR / f"{golden}.png")
+    demo_page.open(slug)
+    assert compare(demo_page.snapshot(), expected).matches, "the correct image must match first"
+    for name, mistake in mistakes.items():
+        demo_page.reset()
+        demo_page.set(**mistake)
+        result = compare(demo_page.snapshot(), expected)
+        assert not result.matches, f"{name} was not rejected: {result}"

@@ -6,7 +6,7 @@ import pytest
 
 import numpy as np
 
-from tests.expected_images import EXPECTED_DIR, check_expected, compare, read_png
+from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
 from tests.oracle import Scene, crop, to_bytes, transparency_draws
 
 # Correct states worth keeping an eye on: defaults, the side-by-side view, another angle.
@@ -42,14 +42,7 @@ def test_matches_expected_image(demo_page, request, name):
 
 
 def test_every_mistake_is_rejected_by_the_expected_image(demo_page):
-    expected = read_png(EXPECTED_DIR / "transparency-default.png")
-    demo_page.open("transparency")
-    assert compare(demo_page.snapshot(), expected).matches, "the correct image must match first"
-    for name, mistake in MISTAKES.items():
-        demo_page.reset()
-        demo_page.set(**mistake)
-        result = compare(demo_page.snapshot(), expected)
-        assert not result.matches, f"{name} was not rejected: {result}"
+    assert_each_mistake_rejected(demo_page, "transparency", "transparency-default", MISTAKES)
 
 
 def test_snapshots_are_deterministic(demo_page):

@@ -59,7 +59,7 @@ export async function loadBufferViews(gl) {
       STENCIL_PALETTE.forEach((colour, value) => {
         if (value < STENCIL_VALUES_PAINTED) gl.stencilFunc(gl.EQUAL, value, 0xff);
         else gl.stencilFunc(gl.LESS, STENCIL_VALUES_PAINTED - 1, 0xff); // 7 < stencil: 8 and above
-        gl.uniform3fv(flat.uniforms.colour, colour.map((byte) => byte / 255));
+        gl.uniform4fv(flat.uniforms.colour, [...colour.map((byte) => byte / 255), 1]);
         gl.drawArrays(gl.TRIANGLES, 0, 3);
       });
       gl.disable(gl.STENCIL_TEST);

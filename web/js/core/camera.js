@@ -22,8 +22,10 @@ export function orbitCamera({ yaw, pitch, distance }, aspect, target = [0, 0.6, 
 
 // Mouse drag, wheel, touch (one finger orbits, two pinch) and keyboard, all
 // reported as new camera parameters so the URL always holds the view. A press
-// that does not move is a click: onClick(x, y) in drawing-buffer pixels.
-export function attachOrbitControls(canvas, getParams, setParams, onClick = () => {}) {
+// that does not move is a click: onClick(x, y) in drawing-buffer pixels. `grab`
+// (optional, e.g. lightDrag.js) may claim a press first: then it gets the drag
+// and the camera stays put.
+export function attachOrbitControls(canvas, getParams, setParams, onClick = () => {}, grab = null) {
   const pointers = new Map();
   let pinch = null;
   let travel = 0;
@@ -36,11 +38,13 @@ export function attachOrbitControls(canvas, getParams, setParams, onClick = () =
 
   canvas.addEventListener("pointerdown", (event) => {
     canvas.setPointerCapture(event.pointerId);
+    if (pointers.size === 0 && grab?.start(event)) return;
     pointers.set(event.pointerId, { x: event.clientX, y: event.clientY });
     pinch = null;
     travel = 0;
   });
   canvas.addEventListener("pointermove", (event) => {
+    if (grab?.active) return grab.move(event);
     const last = pointers.get(event.pointerId);
     if (!last) return;
     const current = { x: event.clientX, y: event.clientY };
@@ -60,6 +64,7 @@ export function attachOrbitControls(canvas, getParams, setParams, onClick = () =
     pinch = null;
   };
   canvas.addEventListener("pointerup", (event) => {
+    if (grab?.active) return grab.end();
     if (pointers.size === 1 && travel < 3) {
       const box = canvas.getBoundingClientRect();
       const x = Math.floor(((event.clientX - box.left) / box.width) * canvas.width);
@@ -68,7 +73,10 @@ export function attachOrbitControls(canvas, getParams, setParams, onClick = () =
     }
     release(event);
   });
-  canvas.addEventListener("pointercancel", release);
+  canvas.addEventListener("pointercancel", (event) => {
+    grab?.end();
+    release(event);
+  });
   canvas.addEventListener(
     "wheel",
     (event) => {

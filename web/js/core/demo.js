@@ -3,6 +3,7 @@ import { createContext } from "./context.js";
 import { DemoError, showError } from "./errors.js";
 import { createTranslator } from "./i18n.js";
 import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
+import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
 import { readImage } from "./snapshot.js";
@@ -211,9 +212,11 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
     showError(errorBox, new DemoError("error.context-lost"), t);
   });
   canvas.addEventListener("webglcontextrestored", () => location.reload());
+  // Lessons with a light position (lightX/lightY/lightZ) also let Shift-drag move it.
+  const lightDrag = createLightDrag(canvas, schema, () => params, () => lastFrames, (partial) => demo.set(partial));
   attachOrbitControls(canvas, () => params, (partial) => demo.set(partial), (x, y) => {
     showPixel(inspector, demo.pixel(x, y), x, y, t);
-  });
+  }, lightDrag);
   publishParams();
   new ResizeObserver(() => requestFrame()).observe(canvas.parentElement);
   window.demo = demo;

@@ -2,15 +2,18 @@ import { mat3, mat4, vec3 } from "gl-matrix";
 import { loadProgram } from "./program.js";
 
 // The course's Phong program (web/shaders/phong.*) with the per-frame and
-// per-object uniforms it needs. Lessons keep their own GL state calls visible.
-export async function loadPhong(gl) {
-  const { program, uniforms: u } = await loadProgram(gl, "/static/shaders/phong.vert", "/static/shaders/phong.frag");
+// per-object uniforms it needs. Lessons keep their own GL state calls visible. A
+// lesson whose shaders include phong-vertex.glsl and phong-light.glsl passes its
+// own files and sets its extra uniforms through `uniforms`.
+export async function loadPhong(gl, vertexUrl = "/static/shaders/phong.vert", fragmentUrl = "/static/shaders/phong.frag") {
+  const { program, uniforms: u } = await loadProgram(gl, vertexUrl, fragmentUrl);
   const modelView = mat4.create();
   const normalMatrix = mat3.create();
   let view = mat4.create();
 
   return {
     program,
+    uniforms: u,
     // Camera and light for this frame; the light is given in world space.
     use({ view: viewMatrix, projection }, light) {
       view = viewMatrix;

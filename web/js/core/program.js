@@ -1,24 +1,31 @@
 import { DemoError } from "./errors.js";
 
-// Compile and link with the file name kept, so an error says where it is.
-export function compileShader(gl, type, source, file) {
+// Compile and link with the file name kept, so an error says where it is. `parts`
+// are the files the source was put together from (see loadShaderSource): source
+// string i of the compiler's log is parts[i].
+export function compileShader(gl, type, source, file, parts = [{ file, source }]) {
   const shader = gl.createShader(type);
   gl.shaderSource(shader, source);
   gl.compileShader(shader);
   const log = gl.getShaderInfoLog(shader) || "";
   if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) {
     gl.deleteShader(shader);
-    const line = firstErrorLine(log);
-    throw new DemoError("error.shader", { file, line }, `${log.trim()}\n\n${excerpt(source, line)}`);
+    const { string, line } = firstError(log);
+    const part = parts[string] ?? parts[0];
+    throw new DemoError("error.shader", { file: part.file, line }, `${log.trim()}\n\n${excerpt(part.source, line)}`);
   }
   if (log.trim()) console.error(`[shader] ${file}: ${log.trim()}`);
   return shader;
 }
 
-// ANGLE and most drivers write "ERROR: 0:LINE: message".
+// ANGLE and most drivers write "ERROR: STRING:LINE: message".
 export function firstErrorLine(log) {
-  const match = /(?:ERROR|WARNING):\s*\d+:(\d+):/.exec(log);
-  return match ? Number(match[1]) : "?";
+  return firstError(log).line;
+}
+
+function firstError(log) {
+  const match = /(?:ERROR|WARNING):\s*(\d+):(\d+):/.exec(log);
+  return match ? { string: Number(match[1]), line: Number(match[2]) } : { string: 0, line: "?" };
 }
 
 // The offending line with one line of context each side, numbered like the log.
@@ -34,8 +41,8 @@ function excerpt(source, line) {
 
 export function createProgram(gl, vertex, fragment) {
   const program = gl.createProgram();
-  gl.attachShader(program, compileShader(gl, gl.VERTEX_SHADER, vertex.source, vertex.file));
-  gl.attachShader(program, compileShader(gl, gl.FRAGMENT_SHADER, fragment.source, fragment.file));
+  gl.attachShader(program, compileShader(gl, gl.VERTEX_SHADER, vertex.source, vertex.file, vertex.parts));
+  gl.attachShader(program, compileShader(gl, gl.FRAGMENT_SHADER, fragment.source, fragment.file, fragment.parts));
   gl.linkProgram(program);
   const log = gl.getProgramInfoLog(program) || "";
   if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
@@ -67,12 +74,34 @@ export async function fetchText(url) {
 }
 
 export async function loadProgram(gl, vertexUrl, fragmentUrl) {
-  const [vertexSource, fragmentSource] = await Promise.all([fetchText(vertexUrl), fetchText(fragmentUrl)]);
-  return createProgram(
-    gl,
-    { source: vertexSource, file: shaderName(vertexUrl) },
-    { source: fragmentSource, file: shaderName(fragmentUrl) },
-  );
+  const [vertex, fragment] = await Promise.all([loadShaderSource(vertexUrl), loadShaderSource(fragmentUrl)]);
+  return createProgram(gl, vertex, fragment);
+}
+
+// A line `// #include "name.glsl"` pulls in that file (next to the shader) when the
+// program loads, so two shaders share one function instead of two copies. #line
+// directives keep the compiler's numbers those of each file: source string 0 is
+// the shader itself and 1, 2, … its includes in order, so an error still names
+// its own file and line.
+const INCLUDE = /^[ \t]*\/\/ #include "([\w.-]+)"[ \t]*$/;
+
+export async function loadShaderSource(url) {
+  const source = await fetchText(url);
+  const folder = url.slice(0, url.lastIndexOf("/") + 1);
+  const parts = [{ file: shaderName(url), source }];
+  const lines = source.split("\n");
+  const expanded = [];
+  for (const [index, line] of lines.entries()) {
+    const match = INCLUDE.exec(line);
+    if (!match) {
+      expanded.push(line);
+      continue;
+    }
+    const included = await fetchText(folder + match[1]);
+    parts.push({ file: shaderName(folder + match[1]), source: included });
+    expanded.push(`#line 1 ${parts.length - 1}`, included.replace(/\n$/, ""), `#line ${index + 2} 0`);
+  }
+  return { source: expanded.join("\n"), file: parts[0].file, parts };
 }
 
 const shaderName = (url) => url.replace(/^\/static\//, "");

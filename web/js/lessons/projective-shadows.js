@@ -1,0 +1,242 @@
+// Lección: Sombras proyectivas. Every caster is drawn a second time flattened onto
+// the floor by the shadow matrix M of formula (2) (the "objeto sombra"), in a flat
+// dark colour blended over the floor, clipped to the floor by the stencil buffer,
+// never blended twice on one pixel, and pulled forward by gl.polygonOffset.
+import { mat4 } from "gl-matrix";
+import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
+import { loadPhong } from "../core/phong.js";
+import { loadProgram } from "../core/program.js";
+
+export const BACKGROUND = [0.16, 0.18, 0.22];
+
+// The receiver: the floor's plane N·x + d = 0 with N = (0, 1, 0) and d = 0, i.e. y = 0.
+export const PLANE = [0, 1, 0, 0];
+
+// Near black: with shadowAlpha the floor shows through (lecture: «utilizando transparencia»).
+export const SHADOW_COLOUR = [0.03, 0.03, 0.06];
+export const MARKER_COLOUR = [1.0, 0.95, 0.55];
+
+const LIGHT_COLOURS = {
+  ambient: [0.25, 0.25, 0.25],
+  diffuse: [0.85, 0.85, 0.85],
+  specular: [0.6, 0.6, 0.6],
+};
+
+const matte = (r, g, b) => ({ ambient: [r, g, b], diffuse: [r, g, b], specular: [0.3, 0.3, 0.3], shininess: 16, alpha: 1 });
+
+const place = (translation, scale) => mat4.scale(mat4.create(), mat4.fromTranslation(mat4.create(), translation), scale);
+
+// A finite 5×5 floor with the background around it, so that a shadow that is not
+// clipped visibly hangs past its edge. The casters stand on it or float above it;
+// the L is non-convex (two boxes); the sphere is a curved receiver placed where the
+// floating cube's shadow should fall on it. Every caster is lower than the lowest
+// light the panel allows (lightY ≥ 2.6): a vertex above the light would project
+// to the other side of it.
+function buildScene(cube, plane, ball) {
+  return [
+    { name: "floor", mesh: plane, model: place([0, 0, 0], [5, 1, 5]), receiver: true,
+      material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
+    { name: "column", mesh: cube, model: place([0.9, 1.1, -1.4], [0.45, 2.2, 0.45]), caster: true, material: matte(0.95, 0.55, 0.15) },
+    { name: "l-post", mesh: cube, model: place([-0.6, 0.95, 1.2], [0.5, 1.9, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
+    { name: "l-base", mesh: cube, model: place([0.325, 0.25, 1.2], [1.35, 0.5, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
+    { name: "cube", mesh: cube, model: place([0.3, 2.2, 0.55], [0.5, 0.3, 0.5]), caster: true, material: matte(0.9, 0.3, 0.35) },
+    { name: "sphere", mesh: ball, model: place([1.8, 0.55, 0.5], [1.1, 1.1, 1.1]), caster: true, material: { ...matte(0.9, 0.9, 0.9), specular: [0.7, 0.7, 0.7], shininess: 40 } },
+  ];
+}
+
+// #region shadowMatrix
+// Formula (2): M projects every point P onto the plane N·x + d = 0 along the line
+// from the light L_P. Written out by hand, row by row; gl-matrix stores matrices
+// column-major, so M[row][column] goes to m[4 * column + row].
+export function shadowMatrix([Lx, Ly, Lz], [Nx, Ny, Nz, d]) {
+  const NdotL = Nx * Lx + Ny * Ly + Nz * Lz;
+  const rows = [
+    [NdotL + d - Lx * Nx, -Lx * Ny, -Lx * Nz, -Lx * d],
+    [-Ly * Nx, NdotL + d - Ly * Ny, -Ly * Nz, -Ly * d],
+    [-Lz * Nx, -Lz * Ny, NdotL + d - Lz * Nz, -Lz * d],
+    [-Nx, -Ny, -Nz, NdotL],
+  ];
+  const m = new Float32Array(16);
+  for (let row = 0; row < 4; row++) for (let column = 0; column < 4; column++) m[4 * column + row] = rows[row][column];
+  return m;
+}
+// #endregion
+
+const lightPosition = (params) => [params.lightX, params.lightY, params.lightZ];
+const lightOf = (params) => ({ position: lightPosition(params), ...LIGHT_COLOURS });
+
+export async function init(gl) {
+  const [phong, flat] = await Promise.all([
+    loadPhong(gl),
+    loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
+  ]);
+  const ball = createMesh(gl, exampleSphere);
+  const objects = buildScene(createMesh(gl, exampleCube), createMesh(gl, examplePlane), ball);
+  return { phong, flat, ball, objects };
+}
+
+const IDENTITY = mat4.create();
+const markerModel = (params) => place(lightPosition(params), [0.22, 0.22, 0.22]);
+
+// The unlit program: camera, the matrix M (identity for ordinary objects) and a colour.
+function useFlat(gl, flat, frame, M, colour) {
+  gl.useProgram(flat.program);
+  gl.uniformMatrix4fv(flat.uniforms.projectionMatrix, false, frame.projection);
+  gl.uniformMatrix4fv(flat.uniforms.viewMatrix, false, frame.view);
+  gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, M);
+  gl.uniform4fv(flat.uniforms.colour, colour);
+}
+
+function drawLit(phong, objects) {
+  for (const object of objects) {
+    phong.setObject(object.model, object.material);
+    drawSolid(object.mesh);
+  }
+}
+
+// The light marker is not a caster: a small bright sphere, unlit, at the light.
+function drawMarker(gl, { flat, ball }, frame) {
+  useFlat(gl, flat, frame, IDENTITY, [...MARKER_COLOUR, 1]);
+  gl.uniformMatrix4fv(flat.uniforms.modelMatrix, false, markerModel(frame.params));
+  drawSolid(ball);
+}
+
+// #region drawScene
+export function draw(gl, state, frame) {
+  const { phong, objects } = state;
+  const { params } = frame;
+  const [floor, ...rest] = objects;
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clearStencil(0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  phong.use(frame, lightOf(params));
+
+  // 1. The receiver, writing 1 into the stencil wherever the floor is seen.
+  gl.enable(gl.STENCIL_TEST);
+  gl.stencilFunc(gl.ALWAYS, 1, 0xff);
+  if (params.stencil === "on") {
+    gl.stencilOp(gl.KEEP, gl.KEEP, gl.REPLACE);
+  } else {
+    gl.stencilOp(gl.KEEP, gl.KEEP, gl.KEEP); // mistake: the floor is not marked
+  }
+  drawLit(phong, [floor]);
+
+  // 2. The rest of the scene, lit as usual; the stencil is left alone.
+  gl.stencilOp(gl.KEEP, gl.KEEP, gl.KEEP);
+  drawLit(phong, rest);
+  drawMarker(gl, state, frame);
+
+  // 3. The shadow objects, last, over what is already there.
+  drawShadows(gl, state, frame);
+  gl.disable(gl.STENCIL_TEST);
+}
+// #endregion
+
+// #region drawShadows
+function drawShadows(gl, { flat, objects }, frame) {
+  const { params } = frame;
+  const M = shadowMatrix(lightPosition(params), PLANE);
+  useFlat(gl, flat, frame, M, [...SHADOW_COLOUR, params.shadowAlpha]);
+
+  // Only where the stencil holds 1 (the floor). Without the floor marked, every
+  // pixel holds 0: EQUAL 0 clips nothing and the shadow hangs past the edge.
+  gl.stencilFunc(gl.EQUAL, params.stencil === "on" ? 1 : 0, 0xff);
+  if (params.doubleBlend === "off") {
+    gl.stencilOp(gl.KEEP, gl.KEEP, gl.INCR); // the first shadow fragment bumps the pixel: a second one fails
+  } else {
+    gl.stencilOp(gl.KEEP, gl.KEEP, gl.KEEP); // mistake: overlapping triangles blend again
+  }
+  gl.enable(gl.BLEND);
+  gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA); // over operator, alpha = shadowAlpha
+  gl.depthMask(false); // tested against the scene, but a shadow hides nothing
+  if (params.polygonOffset === "on") {
+    gl.enable(gl.POLYGON_OFFSET_FILL);
+    gl.polygonOffset(-1.0, -1.0); // towards the camera: wins against its own coplanar floor
+  }
+  // A closed box flattened by M covers its shadow twice: with the faces that look at
+  // the light and with those that look away (their projections turn the other way
+  // round). Culling keeps one layer per box.
+  gl.enable(gl.CULL_FACE);
+  gl.cullFace(gl.BACK);
+
+  for (const caster of objects.filter((object) => object.caster)) {
+    gl.uniformMatrix4fv(flat.uniforms.modelMatrix, false, caster.model);
+    drawSolid(caster.mesh); // the same mesh again, now through M
+  }
+
+  gl.disable(gl.CULL_FACE);
+  gl.disable(gl.POLYGON_OFFSET_FILL);
+  gl.depthMask(true);
+  gl.disable(gl.BLEND);
+}
+// #endregion
+
+// One plain pass of the same scene: everything lit once, no shadow objects, no stencil.
+export function drawPlain(gl, state, frame) {
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  state.phong.use(frame, lightOf(frame.params));
+  drawLit(state.phong, state.objects);
+  drawMarker(gl, state, frame);
+}
+
+export function info({ objects }, frame) {
+  const { params } = frame;
+  return {
+    light: lightOf(params),
+    background: BACKGROUND,
+    plane: [...PLANE],
+    shadowMatrix: Array.from(shadowMatrix(lightPosition(params), PLANE)),
+    shadowColour: SHADOW_COLOUR,
+    shadowAlpha: params.shadowAlpha,
+    objects: [
+      ...objects.map((object) => ({
+        name: object.name,
+        shape: object.mesh.shape,
+        model: Array.from(object.model),
+        material: object.material,
+        caster: Boolean(object.caster),
+        receiver: Boolean(object.receiver),
+        transparent: false,
+      })),
+      { name: "light", shape: "sphere", model: Array.from(markerModel(params)), material: {}, colour: MARKER_COLOUR,
+        caster: false, receiver: false, transparent: false },
+    ],
+  };
+}
+
+// The live 4×4 numbers of M for the current light.
+export function formulaValues(params) {
+  const m = shadowMatrix(lightPosition(params), PLANE);
+  const values = {};
+  for (let row = 0; row < 4; row++) {
+    for (let column = 0; column < 4; column++) {
+      const value = m[4 * column + row];
+      values[`r${row}c${column}`] = (Math.abs(value) < 0.005 ? 0 : value).toFixed(2);
+    }
+  }
+  return { ...values, lx: params.lightX.toFixed(1), ly: params.lightY.toFixed(1), lz: params.lightZ.toFixed(1) };
+}
+
+// What each stage of the pipeline diagram does to the shadow objects.
+export function pipeline(params, t) {
+  const clip = params.stencil === "on";
+  const guard = params.doubleBlend === "off";
+  const offset = params.polygonOffset === "on";
+  return {
+    vertex: { lines: ["projection · view ·", "M · model"], wrong: false },
+    culling: { lines: ["cullFace(BACK)"], wrong: false },
+    stencil: {
+      lines: [`stencilFunc(EQUAL, ${clip ? 1 : 0}, 0xff)`, `stencilOp(KEEP, KEEP, ${guard ? "INCR" : "KEEP"})`],
+      wrong: !clip || !guard,
+    },
+    depth: {
+      lines: [offset ? "polygonOffset(-1, -1)" : "disable(POLYGON_OFFSET_FILL)", "depthMask(false)"],
+      wrong: !offset,
+    },
+    blending: { lines: ["SRC_ALPHA,", `ONE_MINUS_SRC_ALPHA (α = ${params.shadowAlpha.toFixed(2)})`], wrong: false },
+    framebuffer: { lines: [t("projective.diagram.order")], wrong: false },
+  };
+}
