@@ -74,19 +74,33 @@ SWEEPS: dict[str, dict[str, list[str]]] = {
 SWEEP_SIZE = 512
 
 
-def measure(page, base: str, slug: str, size: int, params: dict, frames: int, plain: bool = False) -> float:
+ROUNDS = 6  # the frames of a measurement alternate between the demo and its plain pass
+
+
+def measure(page, base: str, slug: str, size: int, params: dict, frames: int) -> tuple[float, float]:
+    """Median ms per frame of the demo with `params` and of one plain pass of the same
+    scene, timed in alternating rounds on one page so that drift in the machine's
+    speed touches both alike."""
     query = "&".join(f"{name}={value}" for name, value in {**params, "width": size, "height": size}.items())
     page.goto(f"{base}/demos/{slug}?{query}")
     page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
     times = page.evaluate(
-        "([frames, plain]) => window.demo.ready.then((demo) => demo.timeFrames(frames, { plain }))", [frames, plain]
+        """([rounds, perRound]) => window.demo.ready.then((demo) => {
+            const demoTimes = [], plainTimes = [];
+            for (let round = 0; round < rounds; round++) {
+                demoTimes.push(...demo.timeFrames(perRound));
+                plainTimes.push(...demo.timeFrames(perRound, { plain: true }));
+            }
+            return [demoTimes, plainTimes];
+        })""",
+        [ROUNDS, max(1, frames // ROUNDS)],
     )
-    return statistics.median(times)
+    return statistics.median(times[0]), statistics.median(times[1])
 
 
-def timed(page, base: str, slug: str, size: int, params: dict, frames: int, plain_ms: float, **row) -> dict:
+def timed(page, base: str, slug: str, size: int, params: dict, frames: int, **row) -> dict:
     """One measurement as a result row, next to the plain pass it is compared with."""
-    ms = measure(page, base, slug, size, params, frames)
+    ms, plain_ms = measure(page, base, slug, size, params, frames)
     label = " ".join(str(value) for value in row.values())
     print(f"{slug:18} {label:24} {size:5}  {ms:8.2f} ms  plain {plain_ms:8.2f} ms  ×{ms / plain_ms:.2f}")
     return {"demo": slug, **row, "size": size, "ms": round(ms, 2), "plain_ms": round(plain_ms, 2),
@@ -105,14 +119,12 @@ def main() -> None:
         for slug in built:
             variants = {"defaults": {}, **VARIANTS.get(slug, {})}
             for size in SIZES:
-                plain = measure(page, base, slug, size, {}, args.frames, plain=True)
                 for name, params in variants.items():
-                    rows.append(timed(page, base, slug, size, params, args.frames, plain, variant=name))
+                    rows.append(timed(page, base, slug, size, params, args.frames, variant=name))
         for slug in (slug for slug in SWEEPS if slug in built):
-            plain = measure(page, base, slug, SWEEP_SIZE, {}, args.frames, plain=True)
             for name, values in SWEEPS[slug].items():
                 for value in values:
-                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {name: value}, args.frames, plain,
+                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {name: value}, args.frames,
                                         parameter=name, value=value))
         renderer = page.evaluate(
             "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"
@@ -134,7 +146,7 @@ def main() -> None:
 
 def markdown(rows: list[dict], machine: dict, frames: int) -> str:
     lines = [
-        f"Median of {frames} frames; Chromium {machine['browser']}, {machine['renderer']}, {machine['cores']} cores.",
+        f"Median of {frames} frames of the demo and {frames} of its plain pass, alternating in {ROUNDS} rounds on one page; Chromium {machine['browser']}, {machine['renderer']}, {machine['cores']} cores.",
         "",
         "| demo | variant | size | ms/frame | one plain pass (ms) | ratio | budget |",
         "|---|---|---|---|---|---|---|",
@@ -157,10 +169,11 @@ def plot(sweeps: list[dict]) -> list[str]:
         figure, axes = plt.subplots(figsize=(5.5, 3.4), dpi=110)
         labels = [row["value"] for row in points]
         axes.plot(labels, [row["ms"] for row in points], marker="o", label=f"{demo}, {parameter}")
-        axes.axhline(points[0]["plain_ms"], color="grey", linestyle="--", label="one plain pass")
+        plain_ms = statistics.median(row["plain_ms"] for row in points)
+        axes.axhline(plain_ms, color="grey", linestyle="--", label="one plain pass")
         budget = BUDGETS.get(demo)
         if budget:
-            axes.axhline(budget * points[0]["plain_ms"], color="#c0392b", linestyle=":", label=f"budget ({budget}×)")
+            axes.axhline(budget * plain_ms, color="#c0392b", linestyle=":", label=f"budget ({budget}×)")
         axes.set_xlabel(parameter)
         axes.set_ylabel(f"ms per frame ({points[0]['size']}²)")
         axes.set_ylim(bottom=0)
