@@ -30,13 +30,22 @@ def browser():
         chromium.close()
 
 
-@pytest.fixture
-def demo_page(browser, server_url):
-    """A fresh page per test; the test fails if the page logged an error or left a GL error."""
+@pytest.fixture(scope="session")
+def browser_context(browser):
+    """One context per worker: a new one per test costs a fifth of a second, and no
+    test relies on storage that another could leave behind (those that need other
+    settings, touch or a device pixel ratio, make their own)."""
     context = browser.new_context(viewport={"width": 1000, "height": 800}, device_scale_factor=1, locale="es-ES")
-    page = DemoPage(context.new_page(), server_url)
+    yield context
+    context.close()
+
+
+@pytest.fixture
+def demo_page(browser_context, server_url):
+    """A fresh page per test; the test fails if the page logged an error or left a GL error."""
+    page = DemoPage(browser_context.new_page(), server_url)
     yield page
     try:
         page.assert_clean()
     finally:
-        context.close()
+        page.page.close()
