@@ -110,6 +110,18 @@ SHADOW_MAPPING_PARAMS: tuple[Param, ...] = (
     Param("frustum", "choice", "off", choices=("off", "on"), group="view"),
 )
 
+# Mirrors: both planar methods of the lecture. textureSize is the render-to-texture
+# resolution; stencil=off lets the reflected scene show outside the mirror («Límites»).
+MIRROR_PARAMS: tuple[Param, ...] = (
+    Param("mirror", "choice", "wall", choices=("floor", "wall")),
+    Param("method", "choice", "stencil", choices=("texture", "stencil")),
+    Param("textureSize", "int", 512, 64, 2048, 64),
+    Param("mirrorAlpha", "number", 0.2, 0.0, 1.0, 0.01),
+    Param("compare", "bool", False),
+    Param("stencil", "choice", "on", choices=("on", "off"), group="mistakes"),
+    Param("view", "choice", "scene", choices=("scene", "mirror-texture"), group="view"),
+)
+
 # The lecture's sections, in its order; "intro" has text but no demo.
 SECTIONS: tuple[str, ...] = ("intro", "transparency", "shadows", "mirrors", "ambient-occlusion")
 
@@ -117,7 +129,7 @@ DEMOS: tuple[Demo, ...] = (
     Demo("transparency", "transparency", built=True, params=TRANSPARENCY_PARAMS + COMMON_PARAMS),
     Demo("projective-shadows", "shadows", built=True, params=PROJECTIVE_SHADOW_PARAMS + COMMON_PARAMS),
     Demo("shadow-mapping", "shadows", built=True, params=SHADOW_MAPPING_PARAMS + COMMON_PARAMS),
-    Demo("mirrors", "mirrors", built=False),
+    Demo("mirrors", "mirrors", built=True, params=MIRROR_PARAMS + COMMON_PARAMS),
     Demo("ssao", "ambient-occlusion", built=False),
 )
 

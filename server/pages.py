@@ -67,6 +67,19 @@ LESSON_PAGES: dict[str, LessonPage] = {
             whole_file("shaders/phong-vertex.glsl"),
         ],
     ),
+    "mirrors": LessonPage(
+        "lessons/mirrors.html",
+        lambda: [
+            region("js/lessons/mirrors.js", "drawScene"),
+            region("js/lessons/mirrors.js", "stencilMirror"),
+            region("js/lessons/mirrors.js", "textureMirror"),
+            region("js/lessons/mirrors.js", "reflectionMatrix"),
+            whole_file("shaders/mirror-reflected.frag"),
+            whole_file("shaders/mirror-texture.vert"),
+            whole_file("shaders/mirror-texture.frag"),
+            whole_file("shaders/mirror-texture-view.frag"),
+        ],
+    ),
 }
 
 

@@ -61,16 +61,30 @@ VARIANTS: dict[str, dict[str, dict[str, str]]] = {
         "view=shadow-map": {"view": "shadow-map"},
         "inset=off": {"inset": "off"},
     },
+    "mirrors": {
+        "method=texture": {"method": "texture"},
+        "method=stencil": {"method": "stencil"},
+        "mirror=floor": {"mirror": "floor"},
+        "mirror=wall": {"mirror": "wall"},
+        "compare=1": {"compare": "1"},
+        "stencil=off": {"stencil": "off"},
+        "buffer=stencil": {"buffer": "stencil"},
+        "view=mirror-texture": {"view": "mirror-texture"},
+    },
 }
 # Budgets from the issues, as a ratio to one plain pass, for the defaults.
-BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5}
+BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5, "mirrors": 2.3}
 # How the cost grows with one parameter, the others at their defaults.
 SWEEPS: dict[str, dict[str, list[str]]] = {
     "shadow-mapping": {
         "mapSize": ["256", "512", "1024", "2048", "4096"],
         "pcf": ["1", "3", "5", "7"],
     },
+    "mirrors": {"textureSize": ["64", "128", "256", "512", "1024", "2048"]},
 }
+# Parameters a sweep runs with besides the swept one (mirrors: textureSize only
+# matters to the texture method, and the default method is the stencil one).
+SWEEP_PARAMS: dict[str, dict[str, str]] = {"mirrors": {"method": "texture"}}
 SWEEP_SIZE = 512
 
 
@@ -124,7 +138,7 @@ def main() -> None:
         for slug in (slug for slug in SWEEPS if slug in built):
             for name, values in SWEEPS[slug].items():
                 for value in values:
-                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {name: value}, args.frames,
+                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {**SWEEP_PARAMS.get(slug, {}), name: value}, args.frames,
                                         parameter=name, value=value))
         renderer = page.evaluate(
             "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"

@@ -1,0 +1,369 @@
+// Lección: Espejos. A finite planar mirror (a patch of the floor or a wall mirror)
+// drawn by the lecture's two methods: render-to-texture with a reflected camera,
+// and «espejo por simetría» with the stencil buffer in the lecture's five steps.
+// Both draw the reflected scene with mirror-reflected.frag, which clips it against
+// the mirror's plane: nothing behind the mirror may show in it.
+import { mat4, vec3 } from "gl-matrix";
+import { createFramebuffer } from "../core/framebuffer.js";
+import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
+import { loadPhong } from "../core/phong.js";
+import { loadProgram } from "../core/program.js";
+
+export const BACKGROUND = [0.16, 0.18, 0.22];
+
+// The glass's own colour: mirrorAlpha of it goes over the reflection (over operator).
+export const MIRROR_TINT = [0.7, 0.82, 0.9];
+
+// B: clip space [-1, 1] to texture space [0, 1] (column-major).
+const BIAS_MATRIX = [0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0.5, 0.5, 0.5, 1];
+const IDENTITY = mat4.create();
+
+const LIGHT = {
+  position: [2.0, 4.5, 2.5],
+  ambient: [0.25, 0.25, 0.25],
+  diffuse: [0.85, 0.85, 0.85],
+  specular: [0.6, 0.6, 0.6],
+};
+
+const matte = (r, g, b) => ({ ambient: [r, g, b], diffuse: [r, g, b], specular: [0.3, 0.3, 0.3], shininess: 16, alpha: 1 });
+
+const place = (translation, scale, degreesX = 0) => {
+  const model = mat4.fromTranslation(mat4.create(), translation);
+  mat4.rotateX(model, model, (degreesX * Math.PI) / 180);
+  return mat4.scale(model, model, scale);
+};
+
+// The two mirrors: the unit plane (facing +Y) placed by a model matrix, and the
+// plane N·x + d = 0 it lies in. The floor mirror is a pane lying 0.02 above the
+// floor (so the floor is behind it); the wall mirror stands at z = −1.8, facing
+// +Z (rotated 90° about X), with the floor and one box behind its plane.
+export const MIRRORS = {
+  floor: { model: place([0.2, 0.02, 0.7], [2.6, 1, 2.2]), plane: [0, 1, 0, -0.02] },
+  wall: { model: place([0.2, 1.15, -1.8], [3.2, 1, 2.1], 90), plane: [0, 0, 1, 1.8] },
+};
+
+// Boxes and a ball in front of both mirrors, some partly outside their extent,
+// and the green box behind the wall mirror's plane.
+function buildScene(cube, plane, ball) {
+  return [
+    { name: "floor", mesh: plane, model: place([0, 0, 0], [6, 1, 6]),
+      material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
+    { name: "column", mesh: cube, model: place([-1.0, 0.9, -1.0], [0.5, 1.8, 0.5]), material: matte(0.3, 0.55, 0.95) },
+    { name: "box", mesh: cube, model: place([1.45, 0.35, 0.5], [0.7, 0.7, 0.7]), material: matte(0.95, 0.55, 0.15) },
+    { name: "ball", mesh: ball, model: place([-0.3, 0.5, 0.9], [1, 1, 1]),
+      material: { ...matte(0.9, 0.3, 0.35), specular: [0.7, 0.7, 0.7], shininess: 40 } },
+    { name: "behind", mesh: cube, model: place([1.75, 0.45, -2.45], [0.9, 0.9, 0.9]), material: matte(0.35, 0.8, 0.4) },
+  ];
+}
+
+// #region reflectionMatrix
+// The symmetry about the plane N·x + d = 0 (|N| = 1): x' = x − 2 (N·x + d) N, i.e.
+// R = I − 2 N Nᵀ with translation −2 d N. Written row by row; gl-matrix is
+// column-major, so R[row][column] goes to m[4 * column + row]. R·R = I and
+// det R = −1: it turns the winding of every triangle round.
+export function reflectionMatrix([Nx, Ny, Nz, d]) {
+  const rows = [
+    [1 - 2 * Nx * Nx, -2 * Nx * Ny, -2 * Nx * Nz, -2 * Nx * d],
+    [-2 * Ny * Nx, 1 - 2 * Ny * Ny, -2 * Ny * Nz, -2 * Ny * d],
+    [-2 * Nz * Nx, -2 * Nz * Ny, 1 - 2 * Nz * Nz, -2 * Nz * d],
+    [0, 0, 0, 1],
+  ];
+  const m = new Float32Array(16);
+  for (let row = 0; row < 4; row++) for (let column = 0; column < 4; column++) m[4 * column + row] = rows[row][column];
+  return m;
+}
+// #endregion
+
+export async function init(gl) {
+  const [phong, reflected, flat, mirrorTexture, textureView] = await Promise.all([
+    loadPhong(gl),
+    loadPhong(gl, "/static/shaders/phong.vert", "/static/shaders/mirror-reflected.frag"),
+    // An unlit colour (the shadow-object shader with its matrix left at the identity).
+    loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
+    loadProgram(gl, "/static/shaders/mirror-texture.vert", "/static/shaders/mirror-texture.frag"),
+    loadProgram(gl, "/static/shaders/fullscreen.vert", "/static/shaders/mirror-texture-view.frag"),
+  ]);
+  const planeMesh = createMesh(gl, examplePlane);
+  const objects = buildScene(createMesh(gl, exampleCube), planeMesh, createMesh(gl, exampleSphere));
+  return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, target: createFramebuffer(gl) };
+}
+
+const mirrorOf = (params) => MIRRORS[params.mirror];
+
+function drawLit(phong, objects, transform = IDENTITY) {
+  const model = mat4.create();
+  for (const object of objects) {
+    phong.setObject(mat4.multiply(model, transform, object.model), object.material);
+    drawSolid(object.mesh);
+  }
+}
+
+// The mirror's quad in one flat colour (alpha included).
+function drawMirrorFlat(gl, { flat, planeMesh }, frame, colour) {
+  gl.useProgram(flat.program);
+  gl.uniformMatrix4fv(flat.uniforms.projectionMatrix, false, frame.projection);
+  gl.uniformMatrix4fv(flat.uniforms.viewMatrix, false, frame.view);
+  gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, IDENTITY);
+  gl.uniformMatrix4fv(flat.uniforms.modelMatrix, false, mirrorOf(frame.params).model);
+  gl.uniform4fv(flat.uniforms.colour, colour);
+  drawSolid(planeMesh);
+}
+
+// The reflected scene, clipped to what is in front of the mirror. `camera` is the
+// camera it is drawn with, `transform` what is applied to every object (R or I)
+// and `light` the light as that camera must see it.
+function drawReflected(gl, { reflected, objects }, camera, transform, light, plane) {
+  reflected.use(camera, { ...LIGHT, position: light });
+  gl.uniformMatrix4fv(reflected.uniforms.reflection, false, transform);
+  gl.uniform4fv(reflected.uniforms.clipPlane, plane);
+  drawLit(reflected, objects, transform);
+}
+
+// #region drawScene
+export function draw(gl, state, frame) {
+  const { params } = frame;
+  if (params.view === "mirror-texture") {
+    renderReflectionTexture(gl, state, frame);
+    showReflectionTexture(gl, state, frame);
+  } else if (params.method === "texture") {
+    drawWithTexture(gl, state, frame);
+  } else {
+    drawWithStencil(gl, state, frame);
+  }
+}
+// #endregion
+
+// #region stencilMirror
+function drawWithStencil(gl, state, frame) {
+  const { phong, objects } = state;
+  const { params } = frame;
+  const { plane } = mirrorOf(params);
+  const R = reflectionMatrix(plane);
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clearStencil(0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  gl.enable(gl.CULL_FACE);
+  gl.cullFace(gl.BACK); // the mirror has one side: from behind it reflects nothing
+
+  // 1. The mirror into the stencil buffer only: 1 wherever its front is seen.
+  gl.enable(gl.STENCIL_TEST);
+  gl.stencilFunc(gl.ALWAYS, 1, 0xff);
+  gl.stencilOp(gl.KEEP, gl.KEEP, gl.REPLACE);
+  gl.colorMask(false, false, false, false);
+  gl.depthMask(false);
+  drawMirrorFlat(gl, state, frame, [...MIRROR_TINT, 1]);
+  gl.colorMask(true, true, true, true);
+  gl.depthMask(true);
+
+  // 2. The scene transformed by R, only where the stencil holds 1 (stencil=off:
+  // everywhere). R turns every triangle's winding round: what faces the camera is
+  // now clockwise. The light is mirrored too, so the reflection is lit like the scene.
+  gl.stencilFunc(params.stencil === "on" ? gl.EQUAL : gl.ALWAYS, 1, 0xff);
+  gl.stencilOp(gl.KEEP, gl.KEEP, gl.KEEP);
+  gl.frontFace(gl.CW);
+  const mirroredLight = vec3.transformMat4(vec3.create(), LIGHT.position, R);
+  drawReflected(gl, state, frame, R, mirroredLight, plane);
+  gl.frontFace(gl.CCW);
+
+  // 3. The stencil test off. The mirror's depth goes in (no colour): the glass is
+  // in front of the reflection, and the real things behind the mirror stay hidden.
+  gl.disable(gl.STENCIL_TEST);
+  gl.colorMask(false, false, false, false);
+  drawMirrorFlat(gl, state, frame, [...MIRROR_TINT, 1]);
+  gl.colorMask(true, true, true, true);
+
+  // 4. The normal scene.
+  phong.use(frame, LIGHT);
+  drawLit(phong, objects);
+
+  // 5. The mirror with transparency: over operator, alpha = mirrorAlpha, pulled
+  // forward to pass the depth test against its own depth from step 3.
+  gl.enable(gl.BLEND);
+  gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+  gl.enable(gl.POLYGON_OFFSET_FILL);
+  gl.polygonOffset(-1.0, -1.0);
+  gl.depthMask(false);
+  drawMirrorFlat(gl, state, frame, [...MIRROR_TINT, params.mirrorAlpha]);
+  gl.depthMask(true);
+  gl.disable(gl.POLYGON_OFFSET_FILL);
+  gl.disable(gl.BLEND);
+  gl.disable(gl.CULL_FACE);
+}
+// #endregion
+
+// The reflected camera: V · R sees the real scene as the mirror shows it.
+function reflectedCamera(frame) {
+  const R = reflectionMatrix(mirrorOf(frame.params).plane);
+  const view = mat4.multiply(mat4.create(), frame.view, R);
+  // World → the texture's [0, 1] coordinates: B · P · V · R.
+  const textureMatrix = mat4.multiply(mat4.create(), BIAS_MATRIX, mat4.multiply(mat4.create(), frame.projection, view));
+  return { view, projection: frame.projection, textureMatrix };
+}
+
+// #region textureMirror
+// Pass 1: the real scene from the reflected camera into a textureSize² colour
+// texture (a framebuffer object), clipped at the mirror's plane.
+function renderReflectionTexture(gl, state, frame) {
+  const { target } = state;
+  const { params } = frame;
+  const size = params.textureSize;
+  if (target.width !== size) {
+    target.resize(size, size);
+    gl.bindTexture(gl.TEXTURE_2D, target.color);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR); // resampled: bilinear
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+    gl.bindTexture(gl.TEXTURE_2D, null);
+  }
+  const camera = reflectedCamera(frame);
+  gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
+  gl.disable(gl.SCISSOR_TEST); // demo.js scissors to the canvas view; the texture is whole
+  gl.viewport(0, 0, size, size);
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  gl.enable(gl.CULL_FACE);
+  gl.cullFace(gl.BACK);
+  gl.frontFace(gl.CW); // V · R mirrors the image: the winding turns round here too
+  drawReflected(gl, state, camera, IDENTITY, LIGHT.position, mirrorOf(params).plane);
+  gl.frontFace(gl.CCW);
+  gl.disable(gl.CULL_FACE);
+
+  // Back to where demo.js wants the final image (the canvas, or a buffer view's FBO).
+  gl.bindFramebuffer(gl.FRAMEBUFFER, frame.target);
+  gl.enable(gl.SCISSOR_TEST);
+  gl.viewport(...frame.viewport);
+  gl.scissor(...frame.viewport);
+}
+
+// Pass 2: the scene from the camera, then the mirror with the texture projected.
+function drawWithTexture(gl, state, frame) {
+  const { phong, objects, mirrorTexture: program, planeMesh, target } = state;
+  renderReflectionTexture(gl, state, frame);
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clearStencil(0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  gl.enable(gl.CULL_FACE);
+  gl.cullFace(gl.BACK);
+  phong.use(frame, LIGHT);
+  drawLit(phong, objects);
+
+  const u = program.uniforms;
+  gl.useProgram(program.program);
+  gl.uniformMatrix4fv(u.projectionMatrix, false, frame.projection);
+  gl.uniformMatrix4fv(u.viewMatrix, false, frame.view);
+  gl.uniformMatrix4fv(u.modelMatrix, false, mirrorOf(frame.params).model);
+  gl.uniformMatrix4fv(u.textureMatrix, false, reflectedCamera(frame).textureMatrix);
+  gl.uniform3fv(u.tint, MIRROR_TINT);
+  gl.uniform1f(u.mirrorAlpha, frame.params.mirrorAlpha);
+  gl.activeTexture(gl.TEXTURE1);
+  gl.bindTexture(gl.TEXTURE_2D, target.color);
+  gl.uniform1i(u.reflectionTexture, 1);
+  drawSolid(planeMesh);
+  gl.bindTexture(gl.TEXTURE_2D, null);
+  gl.activeTexture(gl.TEXTURE0);
+  gl.disable(gl.CULL_FACE);
+}
+// #endregion
+
+// view=mirror-texture: the texture itself, stretched over the view.
+function showReflectionTexture(gl, { textureView, target }, frame) {
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+  gl.disable(gl.DEPTH_TEST);
+  gl.useProgram(textureView.program);
+  gl.activeTexture(gl.TEXTURE1);
+  gl.bindTexture(gl.TEXTURE_2D, target.color);
+  gl.uniform1i(textureView.uniforms.reflectionTexture, 1);
+  gl.uniform4fv(textureView.uniforms.viewport, frame.viewport);
+  gl.drawArrays(gl.TRIANGLES, 0, 3);
+  gl.bindTexture(gl.TEXTURE_2D, null);
+  gl.activeTexture(gl.TEXTURE0);
+  gl.enable(gl.DEPTH_TEST);
+}
+
+// One plain pass of the same scene: every object lit once and the mirror as an
+// opaque flat quad; no reflection, no stencil, no texture.
+export function drawPlain(gl, state, frame) {
+  gl.clearColor(...BACKGROUND, 1.0);
+  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+  gl.enable(gl.DEPTH_TEST);
+  state.phong.use(frame, LIGHT);
+  drawLit(state.phong, state.objects);
+  drawMirrorFlat(gl, state, frame, [...MIRROR_TINT, 1]);
+}
+
+// compare=1: both methods side by side, for the same camera.
+export function views(params) {
+  if (!params.compare) return [{ params: {} }];
+  return ["texture", "stencil"].map((method) => ({ params: { method }, label: `mirrors.compare.${method}` }));
+}
+
+// The mirror's corners: the unit square's (±0.5, 0, ±0.5) through its model.
+function corners(model) {
+  return [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]].map(([x, z]) =>
+    Array.from(vec3.transformMat4(vec3.create(), [x, 0, z], model)));
+}
+
+export function info({ objects }, frame) {
+  const { params } = frame;
+  const mirror = mirrorOf(params);
+  const R = reflectionMatrix(mirror.plane);
+  return {
+    light: { ...LIGHT },
+    mirroredLight: Array.from(vec3.transformMat4(vec3.create(), LIGHT.position, R)),
+    background: BACKGROUND,
+    method: params.method,
+    textureSize: params.textureSize,
+    mirror: { plane: [...mirror.plane], corners: corners(mirror.model), tint: MIRROR_TINT, alpha: params.mirrorAlpha },
+    reflection: Array.from(R),
+    objects: [
+      ...objects.map((object) => ({
+        name: object.name,
+        shape: object.mesh.shape,
+        model: Array.from(object.model),
+        material: object.material,
+        transparent: false,
+      })),
+      { name: "mirror", shape: "plane", model: Array.from(mirror.model), material: {}, colour: MIRROR_TINT,
+        mirror: true, transparent: false },
+    ],
+  };
+}
+
+// The live numbers of R for the current mirror.
+export function formulaValues(params) {
+  const m = reflectionMatrix(mirrorOf(params).plane);
+  const values = {};
+  for (let row = 0; row < 4; row++) {
+    for (let column = 0; column < 4; column++) {
+      const value = m[4 * column + row];
+      values[`r${row}c${column}`] = (Math.abs(value) < 0.005 ? 0 : value).toFixed(2);
+    }
+  }
+  const [nx, ny, nz, d] = mirrorOf(params).plane;
+  return { ...values, nx: nx.toFixed(0), ny: ny.toFixed(0), nz: nz.toFixed(0), d: d.toFixed(2) };
+}
+
+// What each stage of the pipeline diagram does to the reflected scene.
+export function pipeline(params, t) {
+  const clip = params.stencil === "on";
+  if (params.method === "texture" && !params.compare) {
+    return {
+      vertex: { lines: ["projection · view · R ·", "model (FBO)"], wrong: false },
+      culling: { lines: ["frontFace(CW)", "cullFace(BACK)"], wrong: false },
+      fragment: { lines: [t("mirrors.diagram.clip")], wrong: false },
+      framebuffer: { lines: [t("mirrors.diagram.texture"), `${params.textureSize}²`], wrong: false },
+    };
+  }
+  return {
+    vertex: { lines: ["projection · view ·", "R · model"], wrong: false },
+    culling: { lines: ["frontFace(CW)", "cullFace(BACK)"], wrong: false },
+    fragment: { lines: [t("mirrors.diagram.clip")], wrong: false },
+    stencil: { lines: [clip ? "stencilFunc(EQUAL, 1, 0xff)" : "stencilFunc(ALWAYS, 1, 0xff)", "stencilOp(KEEP, KEEP, KEEP)"], wrong: !clip },
+    depth: { lines: ["depthFunc(LESS)"], wrong: false },
+    blending: { lines: ["SRC_ALPHA,", `ONE_MINUS_SRC_ALPHA (α = ${params.mirrorAlpha.toFixed(2)})`], wrong: false },
+    framebuffer: { lines: [t("mirrors.diagram.order")], wrong: false },
+  };
+}
