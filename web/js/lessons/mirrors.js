@@ -8,6 +8,7 @@ import { createFramebuffer } from "../core/framebuffer.js";
 import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
+import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
 
@@ -319,13 +320,7 @@ export function info({ objects }, frame) {
     mirror: { plane: [...mirror.plane], corners: corners(mirror.model), tint: MIRROR_TINT, alpha: params.mirrorAlpha },
     reflection: Array.from(R),
     objects: [
-      ...objects.map((object) => ({
-        name: object.name,
-        shape: object.mesh.shape,
-        model: Array.from(object.model),
-        material: object.material,
-        transparent: false,
-      })),
+      ...objects.map((object) => objectInfo(object)),
       { name: "mirror", shape: "plane", model: Array.from(mirror.model), material: {}, colour: MIRROR_TINT,
         mirror: true, transparent: false },
     ],

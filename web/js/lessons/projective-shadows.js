@@ -6,6 +6,7 @@ import { mat4 } from "gl-matrix";
 import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
+import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
 
@@ -193,13 +194,9 @@ export function info({ objects }, frame) {
     shadowAlpha: params.shadowAlpha,
     objects: [
       ...objects.map((object) => ({
-        name: object.name,
-        shape: object.mesh.shape,
-        model: Array.from(object.model),
-        material: object.material,
+        ...objectInfo(object),
         caster: Boolean(object.caster),
         receiver: Boolean(object.receiver),
-        transparent: false,
       })),
       { name: "light", shape: "sphere", model: Array.from(markerModel(params)), material: {}, colour: MARKER_COLOUR,
         caster: false, receiver: false, transparent: false },

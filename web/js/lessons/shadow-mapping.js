@@ -6,6 +6,7 @@ import { mat3, mat4, vec3 } from "gl-matrix";
 import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
+import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
 
@@ -339,13 +340,7 @@ export function info(state, frame) {
     mapSize: state.shadow.size || params.mapSize,
     biasMatrix: BIAS_MATRIX,
     background: BACKGROUND,
-    objects: state.objects.map((object) => ({
-      name: object.name,
-      model: Array.from(object.model),
-      shape: object.mesh.shape,
-      transparent: false,
-      material: object.material,
-    })),
+    objects: state.objects.map((object) => objectInfo(object)),
     marker: { shape: "sphere", model: Array.from(markerModel(light)), colour: MARKER_COLOUR },
     mapViewport: params.view === "scene" ? null : mapViewport(frame.viewport),
     inset: params.view === "scene" && params.inset === "on" ? insetViewport(frame.viewport) : null,

@@ -4,6 +4,7 @@
 import { mat4, vec3 } from "gl-matrix";
 import { createMesh, drawSolid, exampleCube, examplePlane } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
+import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
 
@@ -166,13 +167,7 @@ export function info({ objects }, frame) {
   return {
     light: { ...LIGHT },
     background: BACKGROUND,
-    objects: objects.map((object) => ({
-      name: object.name,
-      model: Array.from(object.model),
-      shape: object.mesh.shape,
-      transparent: Boolean(object.transparent),
-      material: materialOf(object, frame.params),
-    })),
+    objects: objects.map((object) => objectInfo(object, materialOf(object, frame.params))),
     drawOrder: sortTransparent(transparent, frame.view, frame.params.sort).map((object) => object.name),
   };
 }
