@@ -8,6 +8,7 @@ import { createFramebuffer } from "../core/framebuffer.js";
 import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
+import { matrixEntries } from "../core/formulas.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
@@ -329,14 +330,7 @@ export function info({ objects }, frame) {
 
 // The live numbers of R for the current mirror.
 export function formulaValues(params) {
-  const m = reflectionMatrix(mirrorOf(params).plane);
-  const values = {};
-  for (let row = 0; row < 4; row++) {
-    for (let column = 0; column < 4; column++) {
-      const value = m[4 * column + row];
-      values[`r${row}c${column}`] = (Math.abs(value) < 0.005 ? 0 : value).toFixed(2);
-    }
-  }
+  const values = matrixEntries(reflectionMatrix(mirrorOf(params).plane));
   const [nx, ny, nz, d] = mirrorOf(params).plane;
   return { ...values, nx: nx.toFixed(0), ny: ny.toFixed(0), nz: nz.toFixed(0), d: d.toFixed(2) };
 }

@@ -6,6 +6,7 @@ import { mat4 } from "gl-matrix";
 import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
+import { matrixEntries } from "../core/formulas.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
@@ -206,14 +207,7 @@ export function info({ objects }, frame) {
 
 // The live 4×4 numbers of M for the current light.
 export function formulaValues(params) {
-  const m = shadowMatrix(lightPosition(params), PLANE);
-  const values = {};
-  for (let row = 0; row < 4; row++) {
-    for (let column = 0; column < 4; column++) {
-      const value = m[4 * column + row];
-      values[`r${row}c${column}`] = (Math.abs(value) < 0.005 ? 0 : value).toFixed(2);
-    }
-  }
+  const values = matrixEntries(shadowMatrix(lightPosition(params), PLANE));
   return { ...values, lx: params.lightX.toFixed(1), ly: params.lightY.toFixed(1), lz: params.lightZ.toFixed(1) };
 }
 
