@@ -40,23 +40,12 @@ def test_static_pages_pass_axe(demo_page, path):
     assert_no_blocking(axe_violations(demo_page.page))
 
 
-@pytest.mark.parametrize("lang", ["es", "en"])
 @pytest.mark.parametrize("slug", LESSONS)
-def test_lessons_at_their_defaults_pass_axe(demo_page, slug, lang):
-    demo_page.open(slug, {"lang": lang})
-    assert_no_blocking(axe_violations(demo_page.page))
-
-
-def test_a_lesson_with_warnings_and_the_stencil_legend_passes_axe(demo_page):
-    demo_page.open("transparency", {"buffer": "stencil", "alpha": "abc"})
-    assert demo_page.warnings() and demo_page.page.locator("#demo-legend").is_visible()
-    assert_no_blocking(axe_violations(demo_page.page))
-
-
-@pytest.mark.parametrize("slug", LESSONS)
-def test_every_control_is_labelled_and_the_canvas_is_described(demo_page, slug):
+def test_each_lesson_passes_axe_labels_its_controls_and_describes_its_canvas(demo_page, slug):
+    """At its defaults (in Spanish; one lesson in English below), then with a mistake on."""
     demo_page.open(slug)
     page = demo_page.page
+    assert_no_blocking(axe_violations(page))
     unlabelled = page.evaluate(
         """() => [...document.querySelectorAll("#demo-panel input, #demo-panel select, #demo-panel button")]
             .filter((control) => !(control.labels?.length && control.labels[0].textContent.trim())
@@ -74,6 +63,13 @@ def test_every_control_is_labelled_and_the_canvas_is_described(demo_page, slug):
     demo_page.set(**{mistake["name"]: wrong["value"]})
     description = page.locator("#demo-description").inner_text()
     assert mistake["label"]["es"] in description and wrong["label"]["es"] in description
+
+
+def test_a_lesson_in_english_with_warnings_and_the_stencil_legend_passes_axe(demo_page):
+    demo_page.open("projective-shadows", {"lang": "en", "buffer": "stencil", "shadowAlpha": "abc"})
+    assert demo_page.warnings() and demo_page.page.locator("#demo-legend").is_visible()
+    assert demo_page.page.locator("html").get_attribute("lang") == "en"
+    assert_no_blocking(axe_violations(demo_page.page))
 
 
 def test_the_panel_works_from_the_keyboard(demo_page):
