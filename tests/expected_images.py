@@ -96,11 +96,12 @@ def check_expected(config: pytest.Config, name: str, actual: np.ndarray, rendere
         pytest.fail(f"{name}: {result} (see {folder})")
 
 
-def assert_each_mistake_rejected(demo_page, slug: str, golden: str, mistakes: dict[str, dict]) -> None:
-    """The lesson at its defaults matches tests/expected/<golden>.png, and every mistake
-    (name → parameters, each set alone from the defaults) is rejected by that image."""
+def assert_each_mistake_rejected(demo_page, slug: str, golden: str, mistakes: dict[str, dict], **size) -> None:
+    """The lesson at its defaults (at the golden's `size`, width=… height=…, if not the
+    default one) matches tests/expected/<golden>.png, and every mistake (name →
+    parameters, each set alone from the defaults) is rejected by that image."""
     expected = read_png(EXPECTED_DIR / f"{golden}.png")
-    demo_page.open(slug)
+    demo_page.open(slug, **size)
     assert compare(demo_page.snapshot(), expected).matches, "the correct image must match first"
     for name, mistake in mistakes.items():
         demo_page.reset()

@@ -12,12 +12,13 @@ from tests.test_mirrors import BLENDED_TOLERANCE, TOLERANCE, error, texture_ok
 SLUG = "mirrors"
 DEFAULTS = {"mirror": "wall", "method": "stencil", "stencil": "on"}
 
-# The defaults (wall mirror, stencil method), the other method, the other mirror and
-# the problem switch.
+# The defaults (wall mirror, stencil method), both methods on both mirrors and the
+# problem switch.
 GOLDEN = {
     "mirrors-default": {},
     "mirrors-texture": {"method": "texture"},
     "mirrors-floor": {"mirror": "floor"},
+    "mirrors-floor-texture": {"mirror": "floor", "method": "texture"},
     "mirrors-stencil-off": {"stencil": "off"},
 }
 MISTAKES = {"stencil-off": {"stencil": "off"}}
@@ -47,8 +48,7 @@ def test_matches_expected_image(demo_page, request, name):
 
 
 def test_every_mistake_is_rejected_by_the_expected_image(demo_page):
-    # assert_each_mistake_rejected opens the lesson at its own default size: keep ours.
-    assert_each_mistake_rejected(_Sized(demo_page), SLUG, "mirrors-default", MISTAKES)
+    assert_each_mistake_rejected(demo_page, SLUG, "mirrors-default", MISTAKES, width=200, height=150)
     # Deterministic: the same parameters give the same bytes after other states.
     demo_page.reset()
     first = demo_page.snapshot()
@@ -56,15 +56,3 @@ def test_every_mistake_is_rejected_by_the_expected_image(demo_page):
     demo_page.set(**DEFAULTS, yaw=35, textureSize=512, compare=False)
     assert (first == demo_page.snapshot()).all(), "the same parameters must give the same bytes"
 
-
-class _Sized:
-    """The demo page, opened at the goldens' 200×150 whatever size is asked for."""
-
-    def __init__(self, demo_page):
-        self._page = demo_page
-
-    def open(self, slug, query="", **_size):
-        return self._page.open(slug, query, width=200, height=150)
-
-    def __getattr__(self, name):
-        return getattr(self._page, name)
