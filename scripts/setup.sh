@@ -31,6 +31,15 @@ if [ "$(cat node_modules/.installed 2>/dev/null)" != "$js_stamp" ]; then
     echo "$js_stamp" > node_modules/.installed
 fi
 
+# The exercises' code editor: CodeMirror bundled into one ES module (served at /vendor/editor/).
+editor_stamp=$(stamp package-lock.json web/js/editor/entry.js)
+if [ ! -f build/editor/codemirror.mjs ] || [ "$(cat build/editor.stamp 2>/dev/null)" != "$editor_stamp" ]; then
+    echo "setup: bundling the GLSL editor"
+    node_modules/.bin/esbuild web/js/editor/entry.js --bundle --format=esm --minify --log-level=warning \
+        --outfile=build/editor/codemirror.mjs
+    echo "$editor_stamp" > build/editor.stamp
+fi
+
 if [ "$want_browser" = 1 ] && [ -z "${CHROMIUM_PATH:-}" ] && ! command -v chromium >/dev/null; then
     echo "setup: installing Debian's chromium"
     sudo_cmd=""

@@ -122,6 +122,28 @@ MIRROR_PARAMS: tuple[Param, ...] = (
     Param("view", "choice", "scene", choices=("scene", "mirror-texture"), group="view"),
 )
 
+# SSAO: radius is in world units (the same for the SSAO and the ray-traced reference);
+# strength scales the mean of the lecture's occlusion terms. noise=off drops the
+# per-pixel rotation of the sample kernel (banding); blur=off|box are worse than
+# bilateral at silhouettes. aoResolution=half runs passes 1–3 on a quarter of the
+# pixels (as real-time engines do); view shows every intermediate buffer.
+SSAO_PARAMS: tuple[Param, ...] = (
+    Param("samples", "int", 16, 4, 64, 1),
+    Param("radius", "number", 0.5, 0.05, 2.0, 0.05),
+    Param("strength", "number", 2.5, 0.0, 4.0, 0.05),
+    Param("blur", "choice", "bilateral", choices=("off", "box", "bilateral")),
+    Param("aoResolution", "choice", "half", choices=("half", "full")),
+    Param("compare", "bool", False),
+    Param("noise", "choice", "on", choices=("on", "off"), group="mistakes"),
+    Param(
+        "view",
+        "choice",
+        "final",
+        choices=("final", "no-ao", "ao-raw", "ao-blurred", "normals", "depth", "ground-truth", "error"),
+        group="view",
+    ),
+)
+
 # The lecture's sections, in its order; "intro" has text but no demo.
 SECTIONS: tuple[str, ...] = ("intro", "transparency", "shadows", "mirrors", "ambient-occlusion")
 
@@ -130,7 +152,7 @@ DEMOS: tuple[Demo, ...] = (
     Demo("projective-shadows", "shadows", built=True, params=PROJECTIVE_SHADOW_PARAMS + COMMON_PARAMS),
     Demo("shadow-mapping", "shadows", built=True, params=SHADOW_MAPPING_PARAMS + COMMON_PARAMS),
     Demo("mirrors", "mirrors", built=True, params=MIRROR_PARAMS + COMMON_PARAMS),
-    Demo("ssao", "ambient-occlusion", built=False),
+    Demo("ssao", "ambient-occlusion", built=True, params=SSAO_PARAMS + COMMON_PARAMS),
 )
 
 DEMOS_BY_SLUG: dict[str, Demo] = {demo.slug: demo for demo in DEMOS}

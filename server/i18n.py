@@ -30,6 +30,9 @@ def _flatten(table: dict, prefix: str = "") -> dict[str, dict[str, str]]:
     for key, value in table.items():
         dotted = f"{prefix}{key}"
         if isinstance(value, dict) and "es" in value:
+            nested = [name for name, item in value.items() if isinstance(item, dict)]
+            if nested:  # [a.b] is a message, so [a.b.c] would never be found
+                raise ValueError(f"{CATALOG_PATH.name}: message «{dotted}» also holds «{dotted}.{nested[0]}»")
             flat[dotted] = {lang: value[lang] for lang in LANGUAGES if lang in value}
         elif isinstance(value, dict):
             flat.update(_flatten(value, dotted + "."))

@@ -80,6 +80,23 @@ LESSON_PAGES: dict[str, LessonPage] = {
             whole_file("shaders/mirror-texture-view.frag"),
         ],
     ),
+    "ssao": LessonPage(
+        "lessons/ssao.html",
+        lambda: [
+            region("js/lessons/ssao.js", "drawScene"),
+            region("js/lessons/ssao.js", "geometryPass"),
+            region("js/lessons/ssao.js", "occlusionPass"),
+            region("js/lessons/ssao.js", "blurPass"),
+            region("js/lessons/ssao.js", "lightingPass"),
+            region("js/lessons/ssao.js", "sampleKernel"),
+            whole_file("shaders/ssao-geometry.frag"),
+            whole_file("shaders/ssao.frag"),
+            whole_file("shaders/ssao-position.glsl"),
+            whole_file("shaders/ssao-blur.frag"),
+            whole_file("shaders/ssao-lit.frag"),
+            whole_file("shaders/ssao-view.frag"),
+        ],
+    ),
 }
 
 
@@ -117,9 +134,10 @@ def lesson(request: Request, slug: str) -> HTMLResponse:
     return templates.TemplateResponse(request, page.template, context)
 
 
-def page_data(demo: Demo, lang: str) -> Markup:
-    """What the lesson's JavaScript needs: its schema and the messages in the page language."""
-    data = {"slug": demo.slug, "lang": lang, "demo": demo_schema(demo), "messages": messages_for(lang)}
+def page_data(demo: Demo, lang: str, **extra) -> Markup:
+    """What the lesson's JavaScript needs: its schema and the messages in the page language
+    (and what else the page carries, such as an exercise's starter)."""
+    data = {"slug": demo.slug, "lang": lang, "demo": demo_schema(demo), "messages": messages_for(lang), **extra}
     # "</" cannot appear inside the <script> element that carries this JSON.
     return Markup(json.dumps(data, ensure_ascii=False).replace("</", "<\\/"))
 

@@ -16,13 +16,15 @@ from starlette.types import Scope
 ROOT = Path(__file__).resolve().parent.parent
 WEB_DIR = ROOT / "web"
 NODE_MODULES = ROOT / "node_modules"
+BUILD_DIR = ROOT / "build"  # made by scripts/setup.sh, not in git
 
-# Only these folders of node_modules are served: what the pages import.
+# Only these folders of node_modules (and of the build) are served: what the pages import.
 VENDOR_DIRS: dict[str, Path] = {
     "gl-matrix": NODE_MODULES / "gl-matrix" / "esm",
     "katex": NODE_MODULES / "katex" / "dist",
     "highlight": NODE_MODULES / "@highlightjs" / "cdn-assets" / "es",
     "highlight-styles": NODE_MODULES / "@highlightjs" / "cdn-assets" / "styles",
+    "editor": BUILD_DIR / "editor",  # CodeMirror bundled by esbuild from web/js/editor/entry.js
 }
 
 for extension, mime in {
@@ -37,6 +39,23 @@ for extension, mime in {
 
 
 class RevalidatedStaticFiles(StaticFiles):
+    """`hidden`: folders under `directory` that are never served, however the path is
+    spelled (the exercises: their solutions are read by the grader only)."""
+
+    def __init__(self, *args, hidden: tuple[Path, ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.hidden = tuple(folder.resolve() for folder in hidden)
+
+    def lookup_path(self, path: str):
+        full_path, stat_result = super().lookup_path(path)
+        if stat_result is not None and self._is_hidden(Path(full_path)):
+            return "", None  # exactly what a missing file gives: a 404 that says nothing more
+        return full_path, stat_result
+
+    def _is_hidden(self, path: Path) -> bool:
+        resolved = path.resolve()
+        return any(resolved == folder or folder in resolved.parents for folder in self.hidden)
+
     async def get_response(self, path: str, scope: Scope):
         response = await super().get_response(path, scope)
         response.headers.setdefault("Cache-Control", "no-cache")

@@ -7,6 +7,8 @@ from tests.browser_page import DemoPage
 from tools.browser import launch
 from tools.live_server import live_server
 
+FAILED = pytest.StashKey[bool]()
+
 
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption(
@@ -14,6 +16,20 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         action="store_true",
         help="rewrite tests/expected/*.png from this run (refused if the renderer differs from the recorded one)",
     )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line(
+        "markers", "dirty_page: the test changes the page itself (request routes, init scripts): replace it after"
+    )
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item: pytest.Item):
+    report = yield
+    if report.failed:
+        item.stash[FAILED] = True
+    return report
 
 
 @pytest.fixture(scope="session")
@@ -40,12 +56,26 @@ def browser_context(browser):
     context.close()
 
 
-@pytest.fixture
-def demo_page(browser_context, server_url):
-    """A fresh page per test; the test fails if the page logged an error or left a GL error."""
-    page = DemoPage(browser_context.new_page(), server_url)
+@pytest.fixture(scope="session")
+def worker_page(browser_context, server_url):
+    """The worker's page: consecutive tests of a lesson share its load (DemoPage.open)."""
+    page = DemoPage(browser_context, server_url)
     yield page
+    page.page.close()
+
+
+@pytest.fixture
+def demo_page(worker_page, request):
+    """The worker's page; the test fails if the page logged an error or left a GL error.
+    The problems are checked and cleared after each test, so one arriving between two
+    tests is charged to the next rather than lost. After a failure, or a test marked
+    dirty_page, a new page replaces it: nothing such a test left behind reaches another."""
+    yield worker_page
     try:
-        page.assert_clean()
-    finally:
-        page.page.close()
+        worker_page.assert_clean()
+    except Exception:
+        worker_page.renew()
+        raise
+    worker_page.problems.clear()
+    if request.node.get_closest_marker("dirty_page") or request.node.stash.get(FAILED, False):
+        worker_page.renew()

@@ -43,7 +43,7 @@ def test_static_pages_pass_axe(demo_page, path):
 @pytest.mark.parametrize("slug", LESSONS)
 def test_each_lesson_passes_axe_labels_its_controls_and_describes_its_canvas(demo_page, slug):
     """At its defaults (in Spanish; one lesson in English below), then with a mistake on."""
-    demo_page.open(slug)
+    demo_page.open(slug, fresh=True)
     page = demo_page.page
     assert_no_blocking(axe_violations(page))
     unlabelled = page.evaluate(
@@ -66,7 +66,7 @@ def test_each_lesson_passes_axe_labels_its_controls_and_describes_its_canvas(dem
 
 
 def test_a_lesson_in_english_with_warnings_and_the_stencil_legend_passes_axe(demo_page):
-    demo_page.open("projective-shadows", {"lang": "en", "buffer": "stencil", "shadowAlpha": "abc"})
+    demo_page.open("projective-shadows", {"lang": "en", "buffer": "stencil", "shadowAlpha": "abc"}, fresh=True)
     assert demo_page.warnings() and demo_page.page.locator("#demo-legend").is_visible()
     assert demo_page.page.locator("html").get_attribute("lang") == "en"
     assert_no_blocking(axe_violations(demo_page.page))
@@ -74,7 +74,7 @@ def test_a_lesson_in_english_with_warnings_and_the_stencil_legend_passes_axe(dem
 
 def test_the_panel_works_from_the_keyboard(demo_page):
     """Tab reaches the controls; arrows change a list, a slider and the camera; Space a checkbox."""
-    demo_page.open("transparency")
+    demo_page.open("transparency", fresh=True)
     page = demo_page.page
     page.locator("#demo-canvas").focus()
     page.keyboard.press("Tab")

@@ -9,8 +9,8 @@ from urllib.parse import parse_qs, urlparse
 import numpy as np
 import pytest
 
+from server.png import decode_png
 from tests.expected_images import compare
-from tools.png import decode_png
 
 WEB = Path(__file__).resolve().parent.parent / "web"
 
@@ -52,7 +52,7 @@ def test_what_the_page_shows_is_what_the_framebuffer_holds(demo_page):
 
 
 def test_url_parameters_set_the_state_and_the_panel(demo_page):
-    demo_page.open("transparency", {"alpha": "0.3", "faces": "cull-back", "selected": "red"})
+    demo_page.open("transparency", {"alpha": "0.3", "faces": "cull-back", "selected": "red"}, fresh=True)
     params = demo_page.params()
     assert (params["alpha"], params["faces"], params["selected"]) == (0.3, "cull-back", "red")
     assert demo_page.page.locator("select[name=faces]").input_value() == "cull-back"
@@ -98,7 +98,7 @@ def test_set_resolves_after_the_new_frame_and_updates_the_url(demo_page):
     ],
 )
 def test_invalid_parameters_warn_and_fall_back(demo_page, query, name):
-    demo_page.open("transparency", query)
+    demo_page.open("transparency", query, fresh=True)
     warnings = demo_page.warnings()
     assert len(warnings) == 1 and f"«{name}»" in warnings[0]
     defaults = {"alpha": 0.5, "faces": "two-pass", "animate": False}
@@ -118,7 +118,7 @@ def test_set_rejects_bad_values_and_keeps_the_state(demo_page):
 
 
 def test_keyboard_and_mouse_orbit_the_camera(demo_page):
-    demo_page.open("transparency")
+    demo_page.open("transparency", fresh=True)
     canvas = demo_page.page.locator("#demo-canvas")
     canvas.focus()
     demo_page.page.keyboard.press("ArrowRight")
@@ -136,6 +136,7 @@ def test_keyboard_and_mouse_orbit_the_camera(demo_page):
     assert "yaw" in parse_qs(urlparse(demo_page.page.url).query)
 
 
+@pytest.mark.dirty_page
 def test_a_shader_that_does_not_compile_is_reported_with_file_and_line(demo_page):
     source = (WEB / "shaders" / "phong.frag").read_text()
     broken = source.replace("vec3 n = normalize(N);", "vec3 n = normalise(N);")
@@ -150,6 +151,7 @@ def test_a_shader_that_does_not_compile_is_reported_with_file_and_line(demo_page
     demo_page.problems.clear()  # the error was the point
 
 
+@pytest.mark.dirty_page
 def test_missing_webgl2_is_reported(demo_page):
     demo_page.page.add_init_script(
         """const original = HTMLCanvasElement.prototype.getContext;

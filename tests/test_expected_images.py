@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import tests.expected_images as expected_images
+from server.png import read_png, write_png
 from tests.expected_images import WINDOW_CAP, check_expected, compare
-from tools.png import read_png, write_png
 
 
 def image(value=128, size=64) -> np.ndarray:

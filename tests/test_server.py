@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import tomllib
@@ -10,6 +11,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from server import pages
 from server.app import create_app
 from server.catalog import DEMOS
 from server.i18n import CATALOG_PATH, load_catalog
@@ -92,11 +94,14 @@ def test_unknown_lesson_is_a_spanish_404(client):
     assert "Página no encontrada" in response.text and "«teapot»" in response.text
 
 
-@pytest.mark.parametrize("slug", COMING)
-def test_lessons_not_built_yet_are_404_pages_that_say_so(client, slug):
-    response = client.get(f"/demos/{slug}")
-    assert response.status_code == 404
-    assert "todavía no está disponible" in response.text
+def test_lessons_not_built_yet_are_404_pages_that_say_so(client, monkeypatch):
+    # Every lesson of the lecture is built now; a catalog entry marked unbuilt still
+    # answers with a page that says so (the next lesson starts that way).
+    for slug in SLUGS:
+        monkeypatch.setitem(pages.DEMOS_BY_SLUG, slug, dataclasses.replace(pages.DEMOS_BY_SLUG[slug], built=False))
+        response = client.get(f"/demos/{slug}")
+        assert response.status_code == 404
+        assert "todavía no está disponible" in response.text
 
 
 def test_api_catalog_schema(client):
@@ -126,7 +131,7 @@ def test_api_catalog_schema(client):
 
 def test_healthz(client):
     body = client.get("/healthz").json()
-    assert body == {"status": "ok", "vendor": {"gl-matrix": True, "katex": True, "highlight": True, "highlight-styles": True}}
+    assert body == {"status": "ok", "vendor": {"gl-matrix": True, "katex": True, "highlight": True, "highlight-styles": True, "editor": True}}
 
 
 @pytest.mark.parametrize(
@@ -139,6 +144,7 @@ def test_healthz(client):
         ("/vendor/gl-matrix/index.js", "text/javascript"),
         ("/vendor/katex/katex.mjs", "text/javascript"),
         ("/vendor/highlight/core.min.js", "text/javascript"),
+        ("/vendor/editor/codemirror.mjs", "text/javascript"),
     ],
 )
 def test_static_files_have_types_and_etags(client, path, mime):

@@ -1,8 +1,9 @@
 """Benchmark: median milliseconds per frame of every built demo, at its defaults and
 its major variants, next to one plain pass of the same scene (every object drawn
-once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium; and how
-the cost of a lesson grows with one parameter (shadow mapping: the map's size and
-the PCF kernel), at 512×512.
+once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium; how the
+cost of a lesson grows with one parameter (shadow mapping: the map's size and the
+PCF kernel; mirrors: the texture's size; SSAO: the samples), at 512×512, and with
+the canvas's size (SSAO); and the time of the SSAO lesson's ray-traced reference.
 
     bash scripts/bench.sh [--frames N]
 
@@ -20,6 +21,7 @@ import os
 import platform
 import re
 import statistics
+import time
 from pathlib import Path
 
 import matplotlib
@@ -71,9 +73,17 @@ VARIANTS: dict[str, dict[str, dict[str, str]]] = {
         "buffer=stencil": {"buffer": "stencil"},
         "view=mirror-texture": {"view": "mirror-texture"},
     },
+    "ssao": {
+        "blur=box": {"blur": "box"},
+        "blur=off": {"blur": "off"},
+        "noise=off": {"noise": "off"},
+        "samples=64": {"samples": "64"},
+        "compare=1": {"compare": "1"},
+        "view=ao-blurred": {"view": "ao-blurred"},
+    },
 }
 # Budgets from the issues, as a ratio to one plain pass, for the defaults.
-BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5, "mirrors": 2.3}
+BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5, "mirrors": 2.3, "ssao": 4.0}
 # How the cost grows with one parameter, the others at their defaults.
 SWEEPS: dict[str, dict[str, list[str]]] = {
     "shadow-mapping": {
@@ -81,7 +91,10 @@ SWEEPS: dict[str, dict[str, list[str]]] = {
         "pcf": ["1", "3", "5", "7"],
     },
     "mirrors": {"textureSize": ["64", "128", "256", "512", "1024", "2048"]},
+    "ssao": {"samples": ["4", "8", "16", "32", "64"]},
 }
+# How the cost grows with the canvas (square, in pixels a side), at the defaults.
+SIZE_SWEEPS: dict[str, list[int]] = {"ssao": [256, 384, 512, 768, 1024]}
 # Parameters a sweep runs with besides the swept one (mirrors: textureSize only
 # matters to the texture method, and the default method is the stencil one).
 SWEEP_PARAMS: dict[str, dict[str, str]] = {"mirrors": {"method": "texture"}}
@@ -140,22 +153,49 @@ def main() -> None:
                 for value in values:
                     sweeps.append(timed(page, base, slug, SWEEP_SIZE, {**SWEEP_PARAMS.get(slug, {}), name: value}, args.frames,
                                         parameter=name, value=value))
+        for slug in (slug for slug in SIZE_SWEEPS if slug in built):
+            for size in SIZE_SWEEPS[slug]:
+                sweeps.append(timed(page, base, slug, size, {}, args.frames, parameter="size", value=str(size)))
         renderer = page.evaluate(
             "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"
             " return d ? gl.getParameter(d.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }"
         )
         machine = {"browser": browser.version, "renderer": renderer, "cores": os.cpu_count(), "platform": platform.platform()}
         browser.close()
+    reference = time_reference()
     OUT.mkdir(exist_ok=True)
     (OUT / "results.json").write_text(
-        json.dumps({"machine": machine, "frames": args.frames, "results": rows, "sweeps": sweeps}, indent=2) + "\n"
+        json.dumps({"machine": machine, "frames": args.frames, "results": rows, "sweeps": sweeps,
+                    "ssao_reference": reference}, indent=2) + "\n"
     )
     plots = plot(sweeps)
-    table = markdown(rows, machine, args.frames) + sweep_markdown(sweeps, plots, folder="bench/")
-    (OUT / "results.md").write_text(markdown(rows, machine, args.frames) + sweep_markdown(sweeps, plots, folder=""))
+    tables = markdown(rows, machine, args.frames), reference_markdown(reference)
+    table = tables[0] + sweep_markdown(sweeps, plots, folder="bench/") + tables[1]
+    (OUT / "results.md").write_text(tables[0] + sweep_markdown(sweeps, plots, folder="") + tables[1])
     readme = README.read_text()
     README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2], readme, flags=re.S))
     print(f"wrote {OUT / 'results.json'}, {OUT / 'results.md'} and the table in {README.name}")
+
+
+def time_reference() -> dict:
+    """The SSAO lesson's ray-traced reference for its default view, computed here in
+    one process (numpy's element-wise work runs on one core): wall and CPU seconds."""
+    from server import ambient_occlusion as ao
+
+    camera = ao.orbit_camera(**ao.DEFAULT_CAMERA, aspect=ao.DEFAULT_SIZE[0] / ao.DEFAULT_SIZE[1])
+    start, cpu = time.perf_counter(), time.process_time()
+    ao.reference_image(ao.load_scene(), *camera, *ao.DEFAULT_SIZE, ao.DEFAULT_RADIUS)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    print(f"ssao reference {ao.DEFAULT_SIZE[0]}×{ao.DEFAULT_SIZE[1]}: {wall:.2f} s wall, {cpu:.2f} s CPU")
+    return {"size": list(ao.DEFAULT_SIZE), "rays": ao.RAYS, "radius": ao.DEFAULT_RADIUS,
+            "seconds": round(wall, 2), "cpu_seconds": round(cpu, 2)}
+
+
+def reference_markdown(reference: dict) -> str:
+    width, height = reference["size"]
+    return (f"\nThe SSAO lesson's ray-traced reference for its default view ({width}×{height} pixels, "
+            f"{reference['rays']} rays each, radius {reference['radius']}): {reference['seconds']:.2f} s "
+            f"({reference['cpu_seconds']:.2f} s of CPU), budget 30 s on one core.\n")
 
 
 def markdown(rows: list[dict], machine: dict, frames: int) -> str:
@@ -189,7 +229,7 @@ def plot(sweeps: list[dict]) -> list[str]:
         if budget:
             axes.axhline(budget * plain_ms, color="#c0392b", linestyle=":", label=f"budget ({budget}×)")
         axes.set_xlabel(parameter)
-        axes.set_ylabel(f"ms per frame ({points[0]['size']}²)")
+        axes.set_ylabel("ms per frame" if parameter == "size" else f"ms per frame ({points[0]['size']}²)")
         axes.set_ylim(bottom=0)
         axes.grid(alpha=0.3)
         axes.legend(fontsize=8)

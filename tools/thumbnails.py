@@ -15,9 +15,9 @@ import numpy as np
 from playwright.sync_api import sync_playwright
 
 from server.catalog import DEMOS
+from server.png import write_png
 from tools.browser import launch
 from tools.live_server import live_server
-from tools.png import write_png
 
 THUMBS = Path(__file__).resolve().parent.parent / "web" / "img" / "thumbs"
 

@@ -7,6 +7,7 @@ import javascript from "/vendor/highlight/languages/javascript.min.js";
 import { runDemo } from "./core/demo.js";
 import { DemoError, showError } from "./core/errors.js";
 import { createTranslator } from "./core/i18n.js";
+import { followStage, stageElements } from "./stage.js";
 
 const pageData = JSON.parse(document.getElementById("page-data").textContent);
 const t = createTranslator(pageData.messages);
@@ -28,19 +29,10 @@ try {
   throw error;
 }
 
-// The language link keeps the state; the status line, the live formula and the
-// pipeline diagram follow the current parameters.
+// The stage follows every frame (web/js/stage.js); so do the live formulas and the
+// pipeline diagram.
 function followFrame(params, info) {
-  const languageLink = document.querySelector("a.lang-switch");
-  const query = new URLSearchParams(location.search);
-  query.set("lang", languageLink.hreflang);
-  languageLink.search = query.toString();
-
-  const status = document.getElementById("demo-status");
-  status.textContent = info.drawOrder
-    ? `${t("status.draw-order")} ${info.drawOrder.map((name) => t(`object.${name}`)).join(" → ")}`
-    : "";
-  describeCanvas(params);
+  followStage(pageData, lesson, t, params, info);
   const values = lesson.formulaValues?.(params) ?? {};
   document.querySelectorAll("[data-template]").forEach((element) => {
     const tex = element.dataset.template.replace(/%(\w+)%/g, (_, name) => values[name] ?? name);
@@ -58,30 +50,4 @@ function followFrame(params, info) {
   });
 }
 
-// The canvas's text alternative: the scene (from the template) and what the current
-// parameters change in it: the buffer shown and every mistake switched on.
-function describeCanvas(params) {
-  const label = (param, value) => param.choices?.find((choice) => choice.value === value)?.label[pageData.lang] ?? String(value);
-  const changed = pageData.demo.params.filter(
-    (param) => (param.group === "mistakes" || param.name === "buffer" || param.name === "view") && params[param.name] !== param.default,
-  );
-  const parts = changed.map((param) => `${param.label[pageData.lang]}: ${label(param, params[param.name])}`);
-  document.querySelector("#demo-description .state").textContent = parts.length
-    ? `${t("canvas.changed")} ${parts.join("; ")}.`
-    : t("canvas.correct");
-}
-
-await runDemo(
-  lesson,
-  pageData,
-  {
-    canvas: document.getElementById("demo-canvas"),
-    panel: document.getElementById("demo-panel"),
-    warnings: document.getElementById("demo-warnings"),
-    overlay: document.getElementById("demo-overlay"),
-    error: errorBox,
-    inspector: document.getElementById("demo-pixel"),
-    legend: document.getElementById("demo-legend"),
-  },
-  followFrame,
-);
+await runDemo(lesson, pageData, stageElements(), followFrame);

@@ -24,10 +24,8 @@ vec3 checkerTintAt(vec3 worldPosition) {
   return mod(cell.x + cell.y, 2.0) == 1.0 ? checkerTint : vec3(1.0);
 }
 
-// visibility in [0, 1] is how much of the light reaches the point (a shadow's
-// attenuation): it scales diffuse and specular; the ambient term is never shadowed.
-vec3 phong(vec3 n, vec3 L, vec3 V, vec3 Ka, vec3 Kd, float visibility) {
-  vec3 ambient = Ka * light.La;
+// The light that comes straight from the source: diffuse and specular.
+vec3 phongDirect(vec3 n, vec3 L, vec3 V, vec3 Kd) {
   float NdotL = max(dot(n, L), 0.0);
   vec3 diffuse = Kd * light.Ld * NdotL;
   vec3 specular = vec3(0.0);
@@ -35,5 +33,12 @@ vec3 phong(vec3 n, vec3 L, vec3 V, vec3 Ka, vec3 Kd, float visibility) {
     vec3 R = reflect(-L, n);
     specular = material.Ks * light.Ls * pow(max(dot(R, V), 0.0), material.shininess);
   }
-  return ambient + visibility * diffuse + visibility * specular;
+  return diffuse + specular;
+}
+
+// visibility in [0, 1] is how much of the light reaches the point (a shadow's
+// attenuation): it scales diffuse and specular; the ambient term is never shadowed
+// (the SSAO lesson attenuates it instead, with its own accessibility).
+vec3 phong(vec3 n, vec3 L, vec3 V, vec3 Ka, vec3 Kd, float visibility) {
+  return Ka * light.La + visibility * phongDirect(n, L, V, Kd);
 }

@@ -12,10 +12,14 @@ const ASPECT = 2 / 3; // height / width of a canvas that fits the page
 const ANIMATION_DEGREES_PER_SECOND = 20;
 
 // The demo contract shared by every lesson (window.demo): ready, params, set(),
-// info(), snapshot(), gl, canvas. A lesson module exports init(gl), draw(gl,
-// state, frame), drawPlain(gl, state, frame), info(state, frame) and optionally
-// views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
-export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
+// info(), snapshot(), gl, canvas. A lesson module exports init(gl, { redraw }),
+// draw(gl, state, frame), drawPlain(gl, state, frame), info(state, frame) and
+// optionally views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
+//
+// `editable` (an exercise's page, where the student rewrites one shader): a lesson
+// that fails to initialise leaves the demo alive, showing the error on a blank
+// canvas, and demo.reload() initialises it again with the new code.
+export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { editable = false } = {}) {
   const { canvas, panel, warnings: warningBox, overlay, error: errorBox, inspector, legend } = elements;
   const t = createTranslator(pageData.messages);
   const schema = pageData.demo.params;
@@ -24,10 +28,23 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   let params = parsed.values;
   showWarnings(warningBox, parsed.warnings);
 
-  let gl, state, bufferViews;
+  let gl, bufferViews;
+  let state = null; // null while the lesson could not initialise (editable pages only)
+  let lessonError = null;
+  // redraw(): a lesson whose data arrive later (a server's reference) asks for a frame.
+  const redraw = () => requestFrame().catch(() => {}); // a failed frame already shows its error
   try {
     gl = createContext(canvas);
-    [state, bufferViews] = await Promise.all([lesson.init(gl), loadBufferViews(gl)]);
+    const [initialised, views] = await Promise.allSettled([lesson.init(gl, { redraw }), loadBufferViews(gl)]);
+    if (views.status === "rejected") throw views.reason;
+    bufferViews = views.value;
+    if (initialised.status === "rejected" && !editable) throw initialised.reason;
+    if (initialised.status === "rejected") {
+      lessonError = initialised.reason;
+      showError(errorBox, lessonError, t);
+    } else {
+      state = initialised.value;
+    }
   } catch (error) {
     showError(errorBox, error, t);
     console.error(error);
@@ -45,6 +62,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   function render(time = performance.now()) {
     const views = lesson.views ? lesson.views(params) : [{ params: {} }];
     fitCanvas(canvas, params, views.length);
+    if (!state) return renderNothing();
     let target = null;
     if (params.buffer !== "color") {
       bufferViews.target.resize(canvas.width, canvas.height);
@@ -74,6 +92,17 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
   }
   let lastFrames = [];
   let stencilCounts = null;
+
+  // No lesson to draw (its shader did not compile): a cleared canvas under the error.
+  function renderNothing() {
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, canvas.width, canvas.height);
+    gl.clearColor(0, 0, 0, 0);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
+    lastFrames = [];
+    stencilCounts = null;
+    return lastFrames;
+  }
 
   // Frames are drawn in requestAnimationFrame; every promise waiting for the next
   // frame settles after it (and rejects if drawing it failed).
@@ -163,9 +192,30 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}) {
       const initial = defaults(schema.filter((param) => groups.includes(param.group)));
       return demo.set(initial);
     },
+    // The error that keeps the lesson from drawing (editable pages), or null.
+    get error() {
+      return lessonError;
+    },
+    // An editable page's new code: the lesson initialised again; rejects with the
+    // error (and shows it) if it does not initialise.
+    async reload() {
+      try {
+        state = await lesson.init(gl, { redraw });
+        lessonError = null;
+        errorBox.hidden = true;
+      } catch (error) {
+        state = null;
+        lessonError = error;
+        showError(errorBox, error, t);
+        await requestFrame();
+        throw error;
+      }
+      return requestFrame();
+    },
     info() {
       const frames = lastFrames.length ? lastFrames : render();
       const [first] = frames;
+      if (!first) return { canvas: [canvas.width, canvas.height], error: String(lessonError?.message ?? lessonError) };
       return {
         canvas: [canvas.width, canvas.height],
         camera: { view: Array.from(first.view), projection: Array.from(first.projection), eye: first.eye },

@@ -85,8 +85,12 @@ export async function loadProgram(gl, vertexUrl, fragmentUrl) {
 // its own file and line.
 const INCLUDE = /^[ \t]*\/\/ #include "([\w.-]+)"[ \t]*$/;
 
+// An exercise's page puts the student's code in place of one of the lesson's
+// shader files: url → source, used instead of fetching the file.
+export const shaderOverrides = new Map();
+
 export async function loadShaderSource(url) {
-  const source = await fetchText(url);
+  const source = shaderOverrides.get(url) ?? (await fetchText(url));
   const folder = url.slice(0, url.lastIndexOf("/") + 1);
   const parts = [{ file: shaderName(url), source }];
   const lines = source.split("\n");

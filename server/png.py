@@ -1,7 +1,8 @@
 """Minimal PNG reading and writing for 8-bit images (numpy arrays H×W×4, RGBA).
 
-Enough for golden images and thumbnails without another dependency; reads every
-standard filter type so a golden re-saved by another tool still loads.
+Enough for golden images, thumbnails and the server's ray-traced references without
+another dependency; reads every standard filter type so a golden re-saved by another
+tool still loads.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
-def write_png(path: Path, rgba: np.ndarray) -> None:
+def encode_png(rgba: np.ndarray) -> bytes:
     height, width, channels = rgba.shape
     assert channels == 4 and rgba.dtype == np.uint8
     raw = b"".join(b"\x00" + rgba[row].tobytes() for row in range(height))
@@ -24,8 +25,12 @@ def write_png(path: Path, rgba: np.ndarray) -> None:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
 
     header = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)
+    return SIGNATURE + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b"")
+
+
+def write_png(path: Path, rgba: np.ndarray) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(SIGNATURE + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
+    path.write_bytes(encode_png(rgba))
 
 
 def read_png(path: Path) -> np.ndarray:

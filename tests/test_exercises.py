@@ -1,0 +1,150 @@
+"""Exercises: the folder format checked at start-up, the pages, and the solutions'
+secrecy on every route and path trick."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from server.app import create_app
+from server.exercises import EXERCISES_DIR, ExerciseError, load_exercises
+
+ROOT = Path(__file__).resolve().parent.parent
+EXERCISE_IDS = sorted(path.name for path in EXERCISES_DIR.iterdir() if path.is_dir())
+
+
+@pytest.fixture(scope="module")
+def client():
+    return TestClient(create_app(), raise_server_exceptions=False)
+
+
+def test_every_exercise_folder_is_valid():
+    exercises = load_exercises()
+    assert list(exercises) == EXERCISE_IDS and exercises
+    for exercise in exercises.values():
+        assert exercise.solution.name.startswith("solution.") and len(exercise.configs) >= 3
+        assert exercise.starter_source() != exercise.solution_source()
+
+
+def broken_copy(tmp_path: Path, edit) -> Path:
+    """A copy of the first exercise with `edit(folder)` applied, alone in a folder."""
+    folder = tmp_path / "exercises" / EXERCISE_IDS[0]
+    shutil.copytree(EXERCISES_DIR / EXERCISE_IDS[0], folder)
+    edit(folder)
+    return folder.parent
+
+
+def replace_in(name: str, old: str, new: str):
+    def edit(folder: Path) -> None:
+        path = folder / name
+        text = path.read_text()
+        assert old in text, f"{old!r} is not in {name}"
+        path.write_text(text.replace(old, new, 1))
+
+    return edit
+
+
+BROKEN = {
+    "no metadata": (lambda folder: (folder / "exercise.toml").unlink(), None, "has no exercise.toml"),
+    "not TOML": (replace_in("exercise.toml", "pass_mark = 80", "pass_mark = = 80"), None, "is not valid TOML"),
+    "unknown lesson": (replace_in("exercise.toml", 'lesson = "transparency"', 'lesson = "raytracing"'), "lesson", "built lessons"),
+    "shader outside shaders/": (replace_in("exercise.toml", '"shaders/phong.frag"', '"js/page.js"'), "shader", "lesson shader"),
+    "missing shader": (replace_in("exercise.toml", '"shaders/phong.frag"', '"shaders/nothing.frag"'), "shader", "not in web/shaders/"),
+    "solution misnamed": (replace_in("exercise.toml", 'solution = "solution.frag"', 'solution = "starter.frag"'), "solution", "solution.frag"),
+    "missing starter": (lambda folder: (folder / "starter.frag").unlink(), "starter", "not in"),
+    "pass mark": (replace_in("exercise.toml", "pass_mark = 80", "pass_mark = 150"), "pass_mark", "from 1 to 99"),
+    "no English title": (replace_in("exercise.toml", 'en = "Transparency: the fragment\'s alpha"', ""), "title.en", "missing"),
+    "unknown parameter": (replace_in("exercise.toml", "alpha = 0.5\n", "opacity = 0.5\n"), "configs[1].opacity", "not a parameter"),
+    "value out of range": (replace_in("exercise.toml", "alpha = 0.5\n", "alpha = 5\n"), "configs[1].alpha", "not a valid value"),
+    "grader's size in a config": (replace_in("exercise.toml", "alpha = 0.5\n", "width = 64\n"), "configs[1].width", "grader"),
+    "missing wrong answer": (lambda folder: (folder / "wrong-constant.frag").unlink(), "wrong[2]", "not in"),
+    "size": (replace_in("exercise.toml", "size = [256, 192]", "size = [256, 4096]"), "size", "from 64 to 512"),
+}
+
+
+@pytest.mark.parametrize("case", BROKEN)
+def test_a_malformed_exercise_is_refused_naming_file_and_field(tmp_path, case):
+    edit, field, problem = BROKEN[case]
+    directory = broken_copy(tmp_path, edit)
+    with pytest.raises(ExerciseError) as raised:
+        load_exercises(directory)
+    message = str(raised.value)
+    assert f"{EXERCISE_IDS[0]}" in message and problem in message, message
+    if field:
+        assert f"exercise.toml: field «{field}»" in message, message
+
+
+def test_the_server_does_not_start_with_a_malformed_exercise(tmp_path):
+    directory = broken_copy(tmp_path, replace_in("exercise.toml", "pass_mark = 80", "pass_mark = 0"))
+    result = subprocess.run(
+        [sys.executable, "-m", "server", "--port", "1"], cwd=ROOT, capture_output=True, text=True, timeout=60,
+        env={"PATH": "/usr/bin:/bin", "REALISMO_EXERCISES": str(directory)},
+    )
+    assert result.returncode != 0
+    assert "will not start" in result.stderr and "field «pass_mark»" in result.stderr, result.stderr
+
+
+def test_the_exercise_pages(client):
+    listing = client.get("/exercises/")
+    assert listing.status_code == 200
+    for exercise_id in EXERCISE_IDS:
+        assert f'href="/exercises/{exercise_id}?lang=es"' in listing.text
+        page = client.get(f"/exercises/{exercise_id}")
+        assert page.status_code == 200 and 'id="exercise-editor"' in page.text and 'id="demo-canvas"' in page.text
+        assert "TODO" in page.text  # the starter travels with the page
+    english = client.get(f"/exercises/{EXERCISE_IDS[0]}?lang=en").text
+    assert '<html lang="en">' in english and "Lesson:" in english
+    missing = client.get("/exercises/no-such-exercise")
+    assert missing.status_code == 404 and "«no-such-exercise»" in missing.text
+
+
+# Every way we could think of to ask for a solution through the static mount, the
+# vendor mounts and the pages.
+PATH_TRICKS = [
+    "/static/exercises/{id}/solution.frag",
+    "/static/exercises/{id}/exercise.toml",
+    "/static/exercises/{id}/",
+    "/static/exercises/{id}",
+    "/static/exercises/",
+    "/static/exercises",
+    "/static/shaders/../exercises/{id}/solution.frag",
+    "/static/./exercises/{id}/solution.frag",
+    "/static//exercises/{id}/solution.frag",
+    "/static/exercises%2F{id}%2Fsolution.frag",
+    "/static/%65xercises/{id}/solution.frag",
+    "/static/exercises/{id}/%73olution.frag",
+    "/static/exercises/{id}/solution.frag.",
+    "/static/exercises/{id}/solution.frag%00",
+    "/static/exercises/{id}/SOLUTION.FRAG",
+    "/static/Exercises/{id}/solution.frag",
+    "/static/exercises/{id}/solution.frag/",
+    "/static/exercises/{id}/./solution.frag",
+    "/static/exercises/{id}/wrong-constant.frag",
+    "/static/shaders/%2e%2e/exercises/{id}/solution.frag",
+    "/static/shaders/..%2Fexercises/{id}/solution.frag",
+    "/vendor/gl-matrix/../../web/exercises/{id}/solution.frag",
+    "/vendor/katex/%2e%2e/%2e%2e/%2e%2e/web/exercises/{id}/solution.frag",
+    "/exercises/{id}/solution.frag",
+    "/exercises/{id}/../{id}/solution.frag",
+    "/exercises/../static/exercises/{id}/solution.frag",
+    "/demos/../static/exercises/{id}/solution.frag",
+    "/api/exercises/{id}/solution",
+    "/web/exercises/{id}/solution.frag",
+]
+
+
+@pytest.mark.parametrize("exercise_id", EXERCISE_IDS)
+def test_no_route_serves_a_solution(client, exercise_id):
+    solution = load_exercises()[exercise_id].solution_source()
+    for trick in PATH_TRICKS:
+        response = client.get(trick.format(id=exercise_id))
+        assert response.status_code == 404, trick
+        assert solution not in response.text
+    # The pages that exist carry the starter, never the solution.
+    for page in ("/exercises/", f"/exercises/{exercise_id}", f"/exercises/{exercise_id}?lang=en", "/api/demos"):
+        assert solution not in client.get(page).text, page

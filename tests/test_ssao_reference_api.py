@@ -1,0 +1,145 @@
+"""The routes of the SSAO reference: validation, the job in its own process, the disk cache."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+import server.reference_jobs as reference_jobs
+from server.ambient_occlusion import DEFAULT_CAMERA, RAYS, load_scene, orbit_camera, primary_hits
+from server.app import create_app
+from server.png import decode_png
+
+WIDTH, HEIGHT = 64, 48
+# The spawned worker imports numpy first: allow for a slow, busy machine.
+DEADLINE = 120
+
+
+def numbers(values) -> str:
+    return ",".join(repr(float(value)) for value in values)
+
+
+VIEW, PROJECTION = orbit_camera(**DEFAULT_CAMERA, aspect=WIDTH / HEIGHT)
+GOOD = {"view": numbers(VIEW), "projection": numbers(PROJECTION), "width": WIDTH, "height": HEIGHT, "radius": 0.5}
+
+
+@pytest.fixture
+def client(tmp_path, monkeypatch):
+    """A fresh app (its own worker) and an empty cache: no test depends on an old entry."""
+    monkeypatch.setenv(reference_jobs.DATA_VARIABLE, str(tmp_path))
+    with TestClient(create_app(), raise_server_exceptions=False) as test_client:
+        yield test_client
+
+
+def wait_until_done(client: TestClient, params: dict) -> dict:
+    deadline = time.monotonic() + DEADLINE
+    while True:
+        response = client.get("/api/ssao/reference", params=params)
+        body = response.json()
+        assert body["status"] != "failed", body
+        if body["status"] == "done":
+            assert response.status_code == 200
+            return body
+        assert response.status_code == 202 and 0 <= body["progress"] <= 1
+        assert time.monotonic() < deadline, "the reference was not computed in time"
+        time.sleep(0.1)
+
+
+@pytest.mark.parametrize(
+    "change, parameter",
+    [
+        ({"view": None}, "view"),
+        ({"projection": None}, "projection"),
+        ({"view": numbers(VIEW[:15])}, "view"),
+        ({"projection": numbers(PROJECTION) + ",1"}, "projection"),
+        ({"view": numbers(VIEW).replace("1.0", "nan", 1)}, "view"),
+        ({"view": "a" + numbers(VIEW)[1:]}, "view"),
+        ({"projection": numbers(PROJECTION[:15]) + ",inf"}, "projection"),
+        ({"width": 0}, "width"),
+        ({"width": 5000}, "width"),
+        ({"height": 15}, "height"),
+        ({"height": "12.5"}, "height"),
+        ({"width": None}, "width"),
+        ({"radius": 9}, "radius"),
+        ({"radius": 0.01}, "radius"),
+        ({"radius": "NaN"}, "radius"),
+        ({"radius": None}, "radius"),
+        ({"view": numbers([0] * 16)}, "view"),
+        ({"projection": numbers([1, 0, 0, 0] * 4)}, "projection"),
+    ],
+)
+def test_bad_parameters_are_422_naming_the_parameter(client, change, parameter):
+    params = {name: value for name, value in {**GOOD, **change}.items() if value is not None}
+    response = client.get("/api/ssao/reference", params=params)
+    assert response.status_code == 422
+    assert response.json()["detail"].startswith(f"{parameter} "), response.json()
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["0" * 64, "f" * 63, "A" * 64, "0" * 65, "..", "%2E%2E%2F%2E%2E%2Fpyproject.toml%00", "x" * 64],
+)
+def test_unknown_or_malformed_keys_are_404(client, name):
+    response = client.get(f"/api/ssao/reference/{name}.png")
+    assert response.status_code == 404
+    assert response.headers["content-type"].startswith("application/json")
+
+
+def test_an_uncached_reference_is_computed_aside_then_served_from_the_cache(client, tmp_path):
+    first = client.get("/api/ssao/reference", params=GOOD)
+    assert first.status_code == 202
+    body = first.json()
+    assert body["status"] in ("queued", "computing") and 0 <= body["progress"] <= 1
+    assert (body["width"], body["height"], body["radius"], body["rays"]) == (WIDTH, HEIGHT, 0.5, RAYS)
+    assert len(body["key"]) == 64
+
+    start = time.perf_counter()  # the computation runs in another process: other requests go on
+    assert client.get("/healthz").status_code == 200
+    assert time.perf_counter() - start < 1.0
+
+    done = wait_until_done(client, GOOD)
+    assert done["key"] == body["key"] and done["image"] == f"/api/ssao/reference/{body['key']}.png"
+    assert done["seconds"] > 0
+    image = client.get(done["image"])
+    assert image.status_code == 200 and image.headers["content-type"] == "image/png"
+    assert "immutable" in image.headers["cache-control"]
+    pixels = decode_png(image.content)
+    assert pixels.shape == (HEIGHT, WIDTH, 4)
+    background = (primary_hits(load_scene(), VIEW, PROJECTION, WIDTH, HEIGHT).objects < 0).reshape(HEIGHT, WIDTH)
+    assert np.array_equal(pixels[..., 3] == 0, background) and np.all(pixels[~background, 3] == 255)
+    assert (tmp_path / "ssao-reference" / f"{body['key']}.png").is_file()
+
+    # A cache hit: done at once, the same image, even for a new app (the cache is on disk).
+    again = client.get("/api/ssao/reference", params=GOOD)
+    assert again.status_code == 200 and again.json() == done
+    with TestClient(create_app()) as other:
+        assert other.get("/api/ssao/reference", params=GOOD).json() == done
+
+
+def test_the_same_camera_rounded_is_the_same_key_and_others_queue(client):
+    """View and projection are rounded to 1e-5, so float noise from the page is one key; a
+    second request joins the job, and another radius is another job that waits its turn."""
+    nudged = {**GOOD, "view": numbers(value + 1e-9 for value in VIEW)}
+    other_radius = {**GOOD, "width": 16, "height": 16, "radius": 1.0}
+    keys = [client.get("/api/ssao/reference", params=params).json()["key"] for params in (GOOD, nudged, other_radius)]
+    assert keys[0] == keys[1] != keys[2]
+    assert wait_until_done(client, other_radius)["key"] == keys[2]
+    assert wait_until_done(client, nudged)["key"] == keys[0]
+
+
+def test_a_failing_job_is_reported_with_its_reason(client, tmp_path, monkeypatch):
+    """The worker computes the scene bytes the key was made from: here, a scene with a shape
+    that does not exist."""
+    scene = tmp_path / "broken.json"
+    scene.write_text('{"objects": [{"name": "teapot", "shape": "teapot", "translate": [0, 0, 0], '
+                     '"rotate": [0, 0, 0], "scale": [1, 1, 1]}]}')
+    monkeypatch.setattr(reference_jobs, "SCENE_FILE", scene)
+    deadline = time.monotonic() + DEADLINE
+    while (body := client.get("/api/ssao/reference", params=GOOD).json())["status"] != "failed":
+        assert body["status"] in ("queued", "computing") and time.monotonic() < deadline
+        time.sleep(0.1)
+    assert "teapot" in body["detail"]
+    assert client.get("/api/ssao/reference", params=GOOD).json()["status"] in ("queued", "computing")  # tried again
