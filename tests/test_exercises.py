@@ -16,6 +16,7 @@ from server.exercises import EXERCISES_DIR, ExerciseError, load_exercises
 
 ROOT = Path(__file__).resolve().parent.parent
 EXERCISE_IDS = sorted(path.name for path in EXERCISES_DIR.iterdir() if path.is_dir())
+BASE = "transparency-alpha"  # the folder the malformed copies start from
 
 
 @pytest.fixture(scope="module")
@@ -32,9 +33,9 @@ def test_every_exercise_folder_is_valid():
 
 
 def broken_copy(tmp_path: Path, edit) -> Path:
-    """A copy of the first exercise with `edit(folder)` applied, alone in a folder."""
-    folder = tmp_path / "exercises" / EXERCISE_IDS[0]
-    shutil.copytree(EXERCISES_DIR / EXERCISE_IDS[0], folder)
+    """A copy of the BASE exercise with `edit(folder)` applied, alone in a folder."""
+    folder = tmp_path / "exercises" / BASE
+    shutil.copytree(EXERCISES_DIR / BASE, folder)
     edit(folder)
     return folder.parent
 
@@ -74,7 +75,7 @@ def test_a_malformed_exercise_is_refused_naming_file_and_field(tmp_path, case):
     with pytest.raises(ExerciseError) as raised:
         load_exercises(directory)
     message = str(raised.value)
-    assert f"{EXERCISE_IDS[0]}" in message and problem in message, message
+    assert BASE in message and problem in message, message
     if field:
         assert f"exercise.toml: field «{field}»" in message, message
 
@@ -97,7 +98,7 @@ def test_the_exercise_pages(client):
         page = client.get(f"/exercises/{exercise_id}")
         assert page.status_code == 200 and 'id="exercise-editor"' in page.text and 'id="demo-canvas"' in page.text
         assert "TODO" in page.text  # the starter travels with the page
-    english = client.get(f"/exercises/{EXERCISE_IDS[0]}?lang=en").text
+    english = client.get(f"/exercises/{BASE}?lang=en").text
     assert '<html lang="en">' in english and "Lesson:" in english
     missing = client.get("/exercises/no-such-exercise")
     assert missing.status_code == 404 and "«no-such-exercise»" in missing.text

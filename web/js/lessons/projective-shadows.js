@@ -81,12 +81,18 @@ const IDENTITY = mat4.create();
 const markerModel = (params) => place(lightPosition(params), [0.22, 0.22, 0.22]);
 
 // The unlit program: camera, the matrix M (identity for ordinary objects) and a colour.
+// The light, the plane and whether this draw projects are there for the exercise
+// that builds M in the vertex shader (web/exercises/projective-matrix); the
+// lesson's own shadow-object.vert takes M ready-made and leaves them unused.
 function useFlat(gl, flat, frame, M, colour) {
   gl.useProgram(flat.program);
   gl.uniformMatrix4fv(flat.uniforms.projectionMatrix, false, frame.projection);
   gl.uniformMatrix4fv(flat.uniforms.viewMatrix, false, frame.view);
   gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, M);
   gl.uniform4fv(flat.uniforms.colour, colour);
+  gl.uniform3fv(flat.uniforms.lightPosition, lightPosition(frame.params));
+  gl.uniform4fv(flat.uniforms.plane, PLANE);
+  gl.uniform1i(flat.uniforms.projected, M === IDENTITY ? 0 : 1);
 }
 
 function drawLit(phong, objects) {

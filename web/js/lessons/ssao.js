@@ -273,7 +273,7 @@ function showBuffer(gl, state, frame, accessibility) {
   const { params } = frame;
   const { bufferView: program, reference } = state;
   const u = program.uniforms;
-  const wantsReference = params.view === "ground-truth" || params.view === "error";
+  const wantsReference = showsReference(params);
   if (wantsReference) requestReference(state, frame);
   const ready = reference.status === "done";
   // Until the reference arrives, these views show the SSAO buffer (the status says so).
@@ -299,6 +299,8 @@ function showBuffer(gl, state, frame, accessibility) {
     bindView(gl, frame);
   }
 }
+
+const showsReference = (params) => params.view === "ground-truth" || params.view === "error";
 
 // The reference for this view's camera: the server ray-traces it (at most
 // REFERENCE_MAX_SIDE pixels a side) and caches it; we poll until it is there.
@@ -432,11 +434,10 @@ export function info(state, frame) {
     kernel: sampleKernel(params.samples),
     rotationAngles: rotationAngles(),
     buffers: { normals: "RGBA16F", eyeDepth: "R32F", depthTest: "DEPTH24_STENCIL8", occlusion: "R8", blurred: "R8" },
-    reference: {
-      url, status, progress, detail, seconds,
-      size: pixels ? [pixels.width, pixels.height] : null,
-      ...(stats ?? {}),
-    },
+    // The views that show the reference say how it stands (the others use none).
+    reference: showsReference(params)
+      ? { url, status, progress, detail, seconds, size: pixels ? [pixels.width, pixels.height] : null, ...(stats ?? {}) }
+      : null,
   };
 }
 
@@ -448,7 +449,7 @@ export function formulaValues(params) {
 // Under the canvas: the reference's progress and, in view=error, how SSAO compares.
 export function status(params, info, t) {
   const { reference } = info;
-  if (params.view !== "ground-truth" && params.view !== "error") return null;
+  if (!reference) return null;
   if (reference.status === "failed") return { text: t("ssao.status.failed", { detail: reference.detail }) };
   if (reference.status !== "done") {
     return { text: t("ssao.status.computing", { percent: Math.round(100 * reference.progress) }), progress: reference.progress };

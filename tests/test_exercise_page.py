@@ -1,0 +1,84 @@
+"""An exercise's page in Chromium: the editor holds the starter, the lesson's module
+draws the student's shader live, errors land on their line, work survives a reload."""
+
+from __future__ import annotations
+
+import base64
+
+import numpy as np
+import pytest
+
+from server.exercises import load_exercises
+from tests.browser_page import assert_not_blank
+from tests.test_accessibility import assert_no_blocking, axe_violations
+
+EXERCISE = "transparency-alpha"
+SIZE = "width=160&height=120"
+
+
+def snapshot(page) -> np.ndarray:
+    shot = page.evaluate("() => window.demo.snapshot()")
+    return np.frombuffer(base64.b64decode(shot["rgba"]), np.uint8).reshape(shot["height"], shot["width"], 4)
+
+
+def wait_ready(page) -> None:
+    page.wait_for_function("window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
+    page.evaluate("window.demo.ready.then(() => true)")
+    page.locator(".cm-content").wait_for()
+
+
+def type_source(page, text: str) -> None:
+    """Replaces the editor's text as a student would (select all, type), then waits for the recompile."""
+    page.locator(".cm-content").click()
+    page.keyboard.press("Control+a")
+    page.keyboard.insert_text(text)
+    page.wait_for_function("(text) => localStorage.getItem(Object.keys(localStorage)[0]) === text", arg=text)
+    page.wait_for_timeout(900)  # the debounce (400 ms) and the recompile
+
+
+@pytest.mark.dirty_page
+def test_the_exercise_page_draws_the_students_shader_live(demo_page, server_url):
+    exercise = load_exercises()[EXERCISE]
+    page = demo_page.page
+    page.goto(f"{server_url}/demos/{exercise.lesson}?{SIZE}")
+    page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    page.evaluate("window.demo.ready.then(() => true)")
+    lesson_image = snapshot(page)
+
+    page.goto(f"{server_url}/exercises/{EXERCISE}?{SIZE}")
+    page.evaluate("() => localStorage.clear()")
+    page.reload()
+    wait_ready(page)
+    assert page.evaluate("() => window.demo.gl instanceof WebGL2RenderingContext")
+    assert "TODO" in page.locator(".cm-content").inner_text()
+    starter_image = snapshot(page)
+    assert_not_blank(starter_image)
+    assert (starter_image != lesson_image).any(), "the starter draws everything opaque"
+    assert_no_blocking(axe_violations(page))
+
+    # A compile error: on its line in the editor, listed under it, shown on the canvas.
+    broken = exercise.starter_source().replace("vec3 n = normalize(N);", "vec3 n = normalise(N);")
+    line = broken.splitlines().index("  vec3 n = normalise(N);") + 1
+    type_source(page, broken)
+    problems = page.locator("#exercise-problems").inner_text()
+    assert f"Línea {line}" in problems and "normalise" in problems
+    assert page.locator(".cm-lintRange-error, .cm-lint-marker-error").count() > 0
+    assert page.locator("#demo-error").is_visible()
+
+    # The solution: the lesson's own image, byte for byte; the error is gone.
+    type_source(page, exercise.solution_source())
+    assert "compila" in page.locator("#exercise-problems").inner_text()
+    assert not page.locator("#demo-error").is_visible()
+    assert (snapshot(page) == lesson_image).all()
+
+    # Work in progress survives a reload; «back to the starter» brings the starter back.
+    page.reload()
+    wait_ready(page)
+    assert "material.alpha);" in page.locator(".cm-content").inner_text()
+    assert (snapshot(page) == lesson_image).all()
+    page.locator("#exercise-reset").click()
+    page.wait_for_timeout(900)
+    assert "TODO" in page.locator(".cm-content").inner_text()
+    assert (snapshot(page) == starter_image).all()
+    page.evaluate("() => localStorage.clear()")
+    demo_page.problems = [problem for problem in demo_page.problems if "normalise" not in problem]

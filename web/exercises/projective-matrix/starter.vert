@@ -1,0 +1,24 @@
+#version 300 es
+// The objeto sombra: each caster vertex goes model → M → view → projection, where M
+// is the shadow matrix of formula (2): it flattens the vertex onto the receiving plane
+// along the line from the light. Here the shader builds M itself.
+
+uniform mat4 projectionMatrix;
+uniform mat4 viewMatrix;
+uniform mat4 modelMatrix;
+uniform vec3 lightPosition; // L_P, in world space
+uniform vec4 plane;         // (N_x, N_y, N_z, d): the plane N·x + d = 0
+uniform bool projected;     // false for an ordinary object (the light's marker)
+
+layout(location = 0) in vec3 vertexPosition;
+
+// TODO: formula (2). Return the matrix that projects every point onto `plane` along
+// the line from `light`. Remember that GLSL's mat4(...) constructor takes COLUMNS.
+mat4 shadowMatrix(vec3 light, vec4 plane) {
+  return mat4(1.0);
+}
+
+void main() {
+  mat4 M = projected ? shadowMatrix(lightPosition, plane) : mat4(1.0);
+  gl_Position = projectionMatrix * viewMatrix * M * modelMatrix * vec4(vertexPosition, 1.0);
+}

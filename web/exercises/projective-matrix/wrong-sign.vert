@@ -1,0 +1,31 @@
+#version 300 es
+// The objeto sombra: each caster vertex goes model → M → view → projection, where M
+// is the shadow matrix of formula (2): it flattens the vertex onto the receiving plane
+// along the line from the light. Here the shader builds M itself.
+
+uniform mat4 projectionMatrix;
+uniform mat4 viewMatrix;
+uniform mat4 modelMatrix;
+uniform vec3 lightPosition; // L_P, in world space
+uniform vec4 plane;         // (N_x, N_y, N_z, d): the plane N·x + d = 0
+uniform bool projected;     // false for an ordinary object (the light's marker)
+
+layout(location = 0) in vec3 vertexPosition;
+
+// Formula (2), with N = plane.xyz and d = plane.w. GLSL's mat4(...) takes columns:
+// column j lists M[0][j], M[1][j], M[2][j], M[3][j].
+mat4 shadowMatrix(vec3 light, vec4 plane) {
+  vec3 N = plane.xyz;
+  float d = plane.w;
+  float NdotL = dot(N, light);
+  return mat4(
+    NdotL + d - light.x * N.x, -light.y * N.x, -light.z * N.x, N.x,
+    -light.x * N.y, NdotL + d - light.y * N.y, -light.z * N.y, N.y,
+    -light.x * N.z, -light.y * N.z, NdotL + d - light.z * N.z, N.z,
+    -light.x * d, -light.y * d, -light.z * d, NdotL);
+}
+
+void main() {
+  mat4 M = projected ? shadowMatrix(lightPosition, plane) : mat4(1.0);
+  gl_Position = projectionMatrix * viewMatrix * M * modelMatrix * vec4(vertexPosition, 1.0);
+}
