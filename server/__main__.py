@@ -1,4 +1,4 @@
-"""`python -m server --host H --port P` serves the site."""
+"""`python -m server --host H --port P [--graders N]` serves the site and grades the exercises' submissions."""
 
 from __future__ import annotations
 
@@ -14,9 +14,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description="Serve the Realismo visual site.")
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--port", type=int, default=8000)
+    parser.add_argument("--graders", type=int, default=1, metavar="N",
+                        help="grading threads, each with its own Chromium (0: leave it to `python -m server.grader`)")
     args = parser.parse_args()
+    if args.graders < 0:
+        parser.error("--graders must be 0 or more")
+    # The graders load the pages from this server: through the loopback when it listens everywhere.
+    host = "127.0.0.1" if args.host in ("0.0.0.0", "::", "") else args.host
     try:
-        app = create_app()
+        app = create_app(graders=args.graders, site_url=f"http://{host}:{args.port}")
     except ExerciseError as error:  # an instructor's folder: say which file and field, do not start
         raise SystemExit(f"Realismo visual will not start: {error}") from None
     print(f"Realismo visual: http://{args.host}:{args.port}/")

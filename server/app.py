@@ -7,19 +7,21 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException
 
-from server import api, exercise_pages, pages, reference_api
+from server import api, exercise_pages, pages, reference_api, submissions
 from server.exercises import EXERCISES_DIR, load_exercises
 from server.static import VENDOR_DIRS, WEB_DIR, RevalidatedStaticFiles
 
 
-def create_app() -> FastAPI:
-    """Raises ExerciseError, naming the file and the field, if an exercise is malformed."""
+def create_app(graders: int = 0, site_url: str | None = None) -> FastAPI:
+    """Raises ExerciseError, naming the file and the field, if an exercise is malformed.
+    `graders` grading threads run in the server, rendering from `site_url` (its own address)."""
     app = FastAPI(title="Realismo visual", docs_url="/api/docs", redoc_url=None, openapi_url="/api/openapi.json")
     app.state.exercises = load_exercises()
     app.include_router(pages.router)
     app.include_router(exercise_pages.router)
     app.include_router(api.router)
     app.include_router(reference_api.create_router())
+    app.include_router(submissions.create_router(app.state.exercises, graders, site_url))
     # The exercises' folders are never served as files: the solutions stay on the server.
     app.mount("/static", RevalidatedStaticFiles(directory=WEB_DIR, hidden=(EXERCISES_DIR,)), name="static")
     for name, directory in VENDOR_DIRS.items():

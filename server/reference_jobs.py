@@ -32,9 +32,13 @@ ROOT = Path(__file__).resolve().parent.parent
 DATA_VARIABLE = "REALISMO_DATA"
 
 
+def data_dir() -> Path:
+    """The server's data directory; read at every request, so that a test can point it at a temporary folder."""
+    return Path(os.environ.get(DATA_VARIABLE) or ROOT / "data")
+
+
 def cache_dir() -> Path:
-    """Read at every request, so that a test can point it at a temporary folder."""
-    return Path(os.environ.get(DATA_VARIABLE) or ROOT / "data") / "ssao-reference"
+    return data_dir() / "ssao-reference"
 
 
 def _rounded(value: float) -> float:
@@ -74,7 +78,7 @@ def _progress_path(directory: Path, key: str) -> Path:
     return directory / f"{key}.progress"
 
 
-def _write_atomically(path: Path, data: bytes) -> None:
+def write_atomically(path: Path, data: bytes) -> None:
     """A reader (or a second server sharing the folder) sees the old file or the new one, never half."""
     path.parent.mkdir(parents=True, exist_ok=True)
     temporary = path.with_name(f"{path.name}.{uuid.uuid4().hex}.tmp")
@@ -92,15 +96,15 @@ def _read_json(path: Path) -> dict | float | None:
 def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest) -> None:
     """The worker's job: the reference for `request`, into the cache entry `key`."""
     progress = _progress_path(directory, key)
-    _write_atomically(progress, b"0")
+    write_atomically(progress, b"0")
     start = time.perf_counter()
     image = reference_image(
         scene_from_json(scene), request.view, request.projection, request.width, request.height, request.radius,
-        request.rays, progress=lambda done: _write_atomically(progress, f"{done:.4f}".encode()),
+        request.rays, progress=lambda done: write_atomically(progress, f"{done:.4f}".encode()),
     )
     seconds = round(time.perf_counter() - start, 3)
-    _write_atomically(image_path(directory, key), encode_png(image))
-    _write_atomically(_record_path(directory, key), json.dumps({**asdict(request), "seconds": seconds}).encode())
+    write_atomically(image_path(directory, key), encode_png(image))
+    write_atomically(_record_path(directory, key), json.dumps({**asdict(request), "seconds": seconds}).encode())
     progress.unlink(missing_ok=True)
 
 

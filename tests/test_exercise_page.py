@@ -11,6 +11,7 @@ import pytest
 from server.exercises import load_exercises
 from tests.browser_page import assert_not_blank
 from tests.test_accessibility import assert_no_blocking, axe_violations
+from tools.live_server import server_process
 
 EXERCISE = "transparency-alpha"
 SIZE = "width=160&height=120"
@@ -82,3 +83,33 @@ def test_the_exercise_page_draws_the_students_shader_live(demo_page, server_url)
     assert (snapshot(page) == starter_image).all()
     page.evaluate("() => localStorage.clear()")
     demo_page.problems = [problem for problem in demo_page.problems if "normalise" not in problem]
+
+
+@pytest.mark.dirty_page
+def test_submitting_shows_the_queue_then_the_score_and_the_images(demo_page, tmp_path):
+    """«Entregar» on the page, against `python -m server --graders 1` (it serves and grades):
+    the status goes through the queue to the score, with the three images per configuration."""
+    exercise = load_exercises()[EXERCISE]
+    with server_process(tmp_path, graders=1) as (url, _):
+        page = demo_page.page
+        page.goto(f"{url}/exercises/{EXERCISE}?{SIZE}")
+        page.evaluate("() => localStorage.clear()")
+        page.reload()
+        wait_ready(page)
+        statuses = []
+        page.expose_function("recordStatus", lambda text: statuses.append(text))
+        page.evaluate("""() => new MutationObserver(() => window.recordStatus(
+            document.getElementById("exercise-submit-status").textContent)).observe(
+            document.getElementById("exercise-submit-status"), { childList: true, characterData: true, subtree: true })""")
+        page.locator("#exercise-submit").click()
+        page.wait_for_function("document.querySelectorAll('#exercise-result figure').length > 0", timeout=60_000)
+        final = page.locator("#exercise-submit-status").inner_text()
+        assert final.startswith("Nota:") and "suspenso" in final, final  # the starter fails
+        assert any("Recibido" in status or "Corrigiendo" in status for status in statuses), statuses
+        figures = page.locator("#exercise-result figure")
+        assert figures.count() == len(exercise.configs)
+        images = page.locator("#exercise-result img")
+        assert images.count() == 3 * len(exercise.configs)
+        page.wait_for_function("[...document.querySelectorAll('#exercise-result img')].every((i) => i.complete && i.naturalWidth > 0)")
+        assert_no_blocking(axe_violations(page))
+        page.evaluate("() => localStorage.clear()")

@@ -27,5 +27,5 @@ def chromium_path() -> str:
     return path
 
 
-def launch(playwright):
-    return playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS, headless=True)
+def launch(playwright, extra_args: tuple[str, ...] = ()):
+    return playwright.chromium.launch(executable_path=chromium_path(), args=[*CHROMIUM_ARGS, *extra_args], headless=True)

@@ -79,3 +79,134 @@ function logMessages(error) {
   });
   return messages.length ? messages : [{ line: null, text: t(error.key ?? "error.generic", error.values ?? {}) }];
 }
+
+// The reference: the solution drawn by the server in one grading configuration. «Show
+// this configuration» puts the canvas in the same state and size, so the difference
+// (|canvas − reference|, brightened 4 times) compares like with like.
+const DIFFERENCE_GAIN = 4;
+const configSelect = document.getElementById("exercise-config");
+const referenceImage = document.getElementById("exercise-reference-image");
+const differenceToggle = document.getElementById("exercise-difference");
+const differenceCanvas = document.getElementById("exercise-difference-canvas");
+const caption = document.getElementById("exercise-reference-caption");
+const [gradingWidth, gradingHeight] = exercise.size;
+
+const referenceUrl = (index) => `/api/exercises/${exercise.id}/reference/${index}.png`;
+function showReference() {
+  referenceImage.src = referenceUrl(configSelect.value);
+  caption.textContent = t("exercise.reference.caption", { index: Number(configSelect.value) + 1 });
+  updateDifference();
+}
+// Rendered by a grader on first use: only asked for once the student opens the section.
+const referenceSection = document.getElementById("exercise-reference");
+referenceSection.addEventListener("toggle", () => {
+  if (referenceSection.open && !referenceImage.getAttribute("src")) showReference();
+});
+configSelect.addEventListener("change", showReference);
+document.getElementById("exercise-show-config").addEventListener("click", async () => {
+  const defaults = Object.fromEntries(pageData.demo.params.map((param) => [param.name, param.default]));
+  await demo.set({ ...defaults, ...exercise.configs[configSelect.value], width: gradingWidth, height: gradingHeight });
+  updateDifference();
+});
+differenceToggle.addEventListener("change", updateDifference);
+referenceImage.addEventListener("load", updateDifference);
+referenceImage.addEventListener("error", () => {
+  caption.textContent = t("exercise.reference.unavailable");
+});
+
+function updateDifference() {
+  differenceCanvas.hidden = !differenceToggle.checked;
+  if (!differenceToggle.checked || !referenceImage.complete || !referenceImage.naturalWidth) return;
+  const shot = demo.snapshot();
+  if (shot.width !== gradingWidth || shot.height !== gradingHeight) {
+    caption.textContent = t("exercise.reference.other-size");
+    return;
+  }
+  const context = differenceCanvas.getContext("2d");
+  context.drawImage(referenceImage, 0, 0);
+  const reference = context.getImageData(0, 0, gradingWidth, gradingHeight);
+  const mine = Uint8Array.from(atob(shot.rgba), (char) => char.charCodeAt(0));
+  for (let i = 0; i < reference.data.length; i += 4) {
+    for (let channel = 0; channel < 3; channel++) {
+      reference.data[i + channel] = Math.min(255, DIFFERENCE_GAIN * Math.abs(reference.data[i + channel] - mine[i + channel]));
+    }
+    reference.data[i + 3] = 255;
+  }
+  context.putImageData(reference, 0, 0);
+}
+
+// «Entregar»: the server grades the code (never the browser): queue position and
+// progress while it waits, then the score and, per configuration, the student's
+// image, the reference and where they differ.
+const submitButton = document.getElementById("exercise-submit");
+const submitStatus = document.getElementById("exercise-submit-status");
+const submitProgress = document.getElementById("exercise-submit-progress");
+const resultBox = document.getElementById("exercise-result");
+const POLL_MS = 500;
+
+submitButton.addEventListener("click", async () => {
+  submitButton.disabled = true;
+  resultBox.replaceChildren();
+  try {
+    const response = await fetch(`/api/exercises/${exercise.id}/submissions`, {
+      method: "POST",
+      headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ source: editor.text() }),
+    });
+    const body = await response.json().catch(() => ({}));
+    if (!response.ok) throw new Error(body.detail ?? `HTTP ${response.status}`);
+    await followSubmission(body.id);
+  } catch (error) {
+    submitStatus.textContent = t("exercise.submit.failed", { detail: error.message });
+  } finally {
+    submitButton.disabled = false;
+    submitProgress.hidden = true;
+  }
+});
+
+async function followSubmission(id) {
+  for (;;) {
+    const response = await fetch(`/api/submissions/${id}`);
+    const body = await response.json().catch(() => ({}));
+    if (!response.ok) throw new Error(body.detail ?? `HTTP ${response.status}`);
+    if (body.status === "done") return showResult(body);
+    submitProgress.hidden = false;
+    if (body.status === "queued") {
+      submitProgress.removeAttribute("value"); // indeterminate while it waits
+      submitStatus.textContent = t("exercise.submit.queued", { position: body.position + 1 });
+    } else {
+      submitProgress.value = body.progress ?? 0;
+      submitStatus.textContent = t("exercise.submit.grading", { percent: Math.round(100 * (body.progress ?? 0)) });
+    }
+    await new Promise((resolve) => setTimeout(resolve, POLL_MS));
+  }
+}
+
+function showResult({ result, images }) {
+  const verdict = result.passed ? t("exercise.submit.passed") : t("exercise.submit.not-passed");
+  submitStatus.textContent = t(`exercise.submit.status.${result.status}`, { score: result.score, verdict });
+  const parts = [];
+  if (result.log) {
+    const log = document.createElement("pre");
+    log.className = "grading-log";
+    log.textContent = result.log;
+    parts.push(log);
+  }
+  result.configs.forEach((config, index) => {
+    const figure = document.createElement("figure");
+    figure.className = "graded-config";
+    const heading = document.createElement("figcaption");
+    heading.textContent = t("exercise.submit.config", { index: index + 1, score: Math.round(config.score), flip: config.flip.toFixed(4) });
+    figure.append(heading);
+    for (const kind of ["image", "reference", "heatmap"]) {
+      const image = document.createElement("img");
+      image.src = images[index][kind];
+      image.alt = t(`exercise.submit.${kind}`, { index: index + 1 });
+      image.width = gradingWidth;
+      image.height = gradingHeight;
+      figure.append(image);
+    }
+    parts.push(figure);
+  });
+  resultBox.replaceChildren(...parts);
+}

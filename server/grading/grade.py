@@ -1,0 +1,150 @@
+"""A submission's grade: its renders against the solution's, compared with NVIDIA's FLIP.
+
+Each configuration's mean FLIP f maps to a score: f <= F_EQUAL is 100, f >= F_WRONG is 0,
+linear between. The exercise's score is the minimum over its configurations, rounded:
+the configurations exist so that a shader right in one view and wrong in another
+(hard-coded to one camera, right only for PCF 1×1) does not pass, and a mean would let
+two good images carry a wrong one.
+
+Calibration (`python -m server.grading check --all`, SwiftShader, 256×192): the
+solution's FLIP is exactly 0 in every configuration of every exercise (the same
+renderer draws the same pixels), and so are four equivalent rewrites tried
+(`clamp(dot(n, v), 0.0, 1.0) / (d + 1.0)` for the SSAO term, `dot(clipPlane,
+vec4(original, 1.0))` for the mirror, …); a colour off by one level of rounding in
+many pixels (`c * 1.0001`) is 0.0010–0.0013. The worst configuration of each known
+wrong answer and starter:
+
+    transparency-alpha   starter 0.0641, wrong-inverted 0.0388, wrong-constant 0.0233,
+                         wrong-in-colour 0.0827
+    projective-matrix    starter 0.0751, wrong-sign 0.0405, wrong-transposed 0.0390
+    shadow-lookup        starter 0.0298, wrong-no-bias 0.1608, wrong-bias-sign 0.2404,
+                         wrong-no-pcf 0.0041
+    mirror-clip          starter 0.0063, wrong-side 0.0340, wrong-point 0.0340
+    ssao-term            starter 0.1112, wrong-no-max 0.0159, wrong-no-falloff 0.0728,
+                         wrong-unnormalized 0.0679
+
+F_EQUAL = 0.0015 gives rounding differences their 100. The subtlest mistakes, PCF left
+out (0.0041: only the shadows' edges change) and the mirror's starter (0.0063: the box
+behind the mirror, a small patch), set F_WRONG = 0.008: they score 60 and 26, under
+the pass mark of 80, which a shader reaches at a mean FLIP of 0.0028 at most: twice
+the rounding (0.0013), two thirds of the subtlest mistake.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+# One grader worker is one thread: FLIP's OpenMP threads, spinning against Chromium's
+# for two cores, compared twice as slowly as one thread did (0.25 s against 0.11 s).
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import flip_evaluator  # noqa: E402  (after OMP_NUM_THREADS, which OpenMP reads when it loads)
+import numpy as np
+
+from server.exercises import Exercise
+from server.grading.renderer import RENDER_TIMEOUT, Renderer, site_digest
+from server.i18n import both_languages
+from server.png import decode_png, encode_png
+from server.reference_jobs import data_dir, write_atomically
+
+F_EQUAL = 0.0015
+F_WRONG = 0.008
+MAX_SOURCE_BYTES = 65536
+
+
+@dataclass
+class ConfigResult:
+    params: dict
+    flip: float
+    score: float
+    image: bytes  # PNGs: the student's render, the solution's, and the FLIP error map (magma)
+    reference: bytes
+    heatmap: bytes
+
+
+@dataclass
+class GradeResult:
+    status: str  # "graded" | "compile-error" | "timeout" | "too-large"
+    score: int  # 0..100
+    passed: bool
+    log: str | None  # compile log, or the timeout message
+    configs: list[ConfigResult]
+
+    def summary(self) -> dict:
+        """JSON-able, without the PNG bytes."""
+        configs = [{"params": c.params, "flip": round(c.flip, 6), "score": round(c.score, 2)} for c in self.configs]
+        return {"status": self.status, "score": self.score, "passed": self.passed, "log": self.log, "configs": configs}
+
+
+def config_score(flip: float) -> float:
+    return float(np.clip(100 * (F_WRONG - flip) / (F_WRONG - F_EQUAL), 0, 100))
+
+
+def _rgb_unit(image: np.ndarray) -> np.ndarray:
+    """FLIP's LDR input: sRGB in [0, 1]; the alpha is dropped, the canvas being opaque."""
+    return image[..., :3].astype(np.float32) / 255
+
+
+def compare(reference: np.ndarray, test: np.ndarray) -> tuple[float, np.ndarray]:
+    """Mean FLIP of two RGBA images and its error map (magma colours) as an opaque RGBA image."""
+    error_map, mean, _ = flip_evaluator.evaluate(_rgb_unit(reference), _rgb_unit(test), "LDR")
+    heat = np.round(np.clip(error_map, 0, 1) * 255).astype(np.uint8)
+    return float(mean), np.dstack([heat, np.full(heat.shape[:2], 255, np.uint8)])
+
+
+def _failed(status: str, log: str | None) -> GradeResult:
+    return GradeResult(status=status, score=0, passed=False, log=log, configs=[])
+
+
+def _message(key: str, **values: object) -> str:
+    """A log line the student reads, in both languages (the grader does not know the page's)."""
+    return " / ".join(text.format(**values) for text in both_languages(key).values())
+
+
+def grade(renderer: Renderer, exercise: Exercise, source: str, timeout: float = RENDER_TIMEOUT) -> GradeResult:
+    if len(source.encode("utf-8")) > MAX_SOURCE_BYTES:
+        return _failed("too-large", _message("grading.too-large", limit=MAX_SOURCE_BYTES // 1024))
+    references = [reference_image(renderer, exercise, index) for index in range(len(exercise.configs))]
+    configs = []
+    for config, reference in zip(exercise.configs, references):
+        render = renderer.render(exercise, source, config, timeout)
+        if render.timed_out:
+            return _failed("timeout", _message("grading.timeout", seconds=f"{timeout:g}"))
+        if render.image is None:
+            return _failed("compile-error", render.log)
+        flip, heatmap = compare(decode_png(reference), render.image)
+        configs.append(ConfigResult(dict(config), flip, config_score(flip), encode_png(render.image), reference,
+                                    encode_png(heatmap)))
+    score = round(min(config.score for config in configs))
+    return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
+
+
+def reference_key(exercise: Exercise, browser_version: str) -> str:
+    """A content hash of everything the solution's images depend on: an edited lesson,
+    solution or configuration, or another Chromium, is another key, never a stale image."""
+    described = json.dumps({"configs": exercise.configs, "size": exercise.size, "lesson": exercise.lesson,
+                            "shader": exercise.shader, "browser": browser_version}, sort_keys=True)
+    digest = hashlib.sha256(site_digest() + exercise.solution.read_bytes() + described.encode())
+    return digest.hexdigest()[:32]
+
+
+def reference_path(exercise: Exercise, key: str, index: int) -> Path:
+    return data_dir() / "exercise-references" / exercise.id / f"{key}-{index}.png"
+
+
+def reference_image(renderer: Renderer, exercise: Exercise, index: int) -> bytes:
+    """The PNG of the solution in configuration `index`, cached on disk (REALISMO_DATA)."""
+    path = reference_path(exercise, reference_key(exercise, renderer.browser_version), index)
+    if path.is_file():
+        return path.read_bytes()
+    render = renderer.render(exercise, exercise.solution_source(), exercise.configs[index])
+    if render.image is None:
+        problem = "timed out" if render.timed_out else render.log
+        raise RuntimeError(f"the solution of {exercise.id} does not render in configuration {index + 1}: {problem}")
+    png = encode_png(render.image)
+    write_atomically(path, png)
+    return png

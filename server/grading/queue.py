@@ -1,0 +1,363 @@
+"""The grading queue: submissions on disk, Huey between the server and the graders.
+
+Where things live (`$REALISMO_DATA`, default `<repo>/data/`):
+
+    submissions/<id>.json       what the student sent, written before the server answers 202
+    results/<id>.json           the grade, written last: its presence means «done»
+    results/<id>/<kind>-<i>.png the student's image, the reference and the FLIP heat map
+    grading.sqlite3             the Huey queue (SqliteHuey), unless REALISMO_QUEUE names a Redis
+
+A grader may run on another machine (REALISMO_QUEUE=redis://host:port/db), with no
+access to this disk, so everything a grader reads or writes goes through Huey's
+storage: the task carries the source, and the grader stores the whole result (summary
+and PNGs) as one value, `result:<id>`, which the server moves to disk the first time
+it is asked (`collect`). The same path serves the embedded SQLite queue.
+
+Exactly once, nothing lost:
+- a grader does nothing for a submission whose result is stored (`result:` or, once
+  moved to disk, `done:`), so a duplicated or retried task never grades twice;
+- while it grades it holds a lease, `lease:<id>` (its host, pid, progress and expiry),
+  renewed at every render; a second copy of the task that finds a live lease leaves the
+  submission to its holder;
+- the server re-enqueues, at start-up and every SWEEP_SECONDS, every submission with no
+  result, not in the queue and with no live lease: one whose grader was killed (a lease
+  of this host whose process is gone is dead at once, another host's when it expires),
+  or that was written but never enqueued;
+- `attempts:<id>` counts gradings started; after MAX_ATTEMPTS failures (a grader that
+  crashes on it) the submission gets an «error» result instead of looping forever.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import logging
+import os
+import socket
+import threading
+import time
+import uuid
+from collections.abc import Callable
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from huey import PriorityRedisHuey, SqliteHuey
+from huey.api import Huey, Result
+from huey.constants import EmptyData
+from huey.consumer import Consumer
+
+from server.exercises import Exercise
+from server.grading.grade import GradeResult, grade, reference_image
+from server.grading.renderer import Render, Renderer
+from server.reference_jobs import data_dir, write_atomically
+
+QUEUE_VARIABLE = "REALISMO_QUEUE"
+QUEUE_NAME = "realismo-grading"
+IMAGE_KINDS = ("image", "reference", "heatmap")
+LEASE_SECONDS = 30.0  # far longer than one render, timeout and browser restart included
+SWEEP_SECONDS = 10.0
+MAX_ATTEMPTS = 3
+REFERENCE_PRIORITY = 10  # a page waiting for a reference image goes before the gradings
+# An idle SQLite worker polls the queue; Huey's default backoff would let it sleep up to 10 s.
+POLL_SECONDS = (0.05, 0.25)
+SHUTDOWN_SECONDS = 10.0  # for the embedded consumer: then a grading under way is dropped, and redone at the next start
+HOST = socket.gethostname()
+logger = logging.getLogger(__name__)
+
+
+def create_huey(data: Path, url: str | None) -> Huey:
+    """RedisHuey when `url` (REALISMO_QUEUE) is given, so that graders on other machines share the
+    queue; else SqliteHuey in the data directory. strict_fifo: the queue position is a promise."""
+    if url:
+        return PriorityRedisHuey(QUEUE_NAME, url=url)
+    data.mkdir(parents=True, exist_ok=True)
+    return SqliteHuey(QUEUE_NAME, filename=str(data / "grading.sqlite3"), strict_fifo=True)
+
+
+def _now_iso() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="milliseconds")
+
+
+def _image_name(kind: str, index: int) -> str:
+    return f"{kind}-{index}.png"
+
+
+def _pid_running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: running all the same
+        pass
+    return True
+
+
+class _ProgressRenderer:
+    """The worker's renderer as grade() sees it: every render renews the lease, and each render of
+    the student's source counts towards the progress (configurations done / configurations)."""
+
+    def __init__(self, renderer: Renderer, source: str, configs: int, report: Callable[[float], None]):
+        self._renderer = renderer
+        self._source = source
+        self._configs = configs
+        self._done = 0
+        self._report = report
+
+    def render(self, exercise: Exercise, source: str, config: dict, *args: Any, **kwargs: Any) -> Render:
+        self._report(self._progress())
+        result = self._renderer.render(exercise, source, config, *args, **kwargs)
+        if source == self._source:
+            self._done += 1
+        self._report(self._progress())
+        return result
+
+    def _progress(self) -> float:
+        return min(self._done / self._configs, 1.0)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._renderer, name)
+
+
+class GradingQueue:
+    """The queue of one process, server or grader: the Huey instance, its two tasks and the
+    keys both sides read. The server side writes submissions and reads results; the worker
+    side (`consumer`) grades, each worker thread with one warm Renderer of its own."""
+
+    def __init__(self, exercises: dict[str, Exercise], data: Path | None = None, url: str | None = None):
+        self.exercises = exercises
+        self.data = data or data_dir()
+        self.huey = create_huey(self.data, url if url is not None else os.environ.get(QUEUE_VARIABLE))
+        self.storage = self.huey.storage
+        self.site_url: str | None = None
+        self._local = threading.local()
+        self._open: set[str] = set()  # acknowledged, not yet done: what the sweep looks at
+        self._open_lock = threading.Lock()
+        self._grade_task = self.huey.task(name="grade_submission", retries=MAX_ATTEMPTS, retry_delay=1)(
+            self._grade_submission
+        )
+        self._reference_task = self.huey.task(name="reference_image", priority=REFERENCE_PRIORITY)(
+            self._reference_image
+        )
+        self.huey.on_startup("renderer")(self._renderer)
+        self.huey.on_shutdown("renderer")(self._close_renderer)
+
+    # Paths on the server's disk.
+
+    def submission_path(self, submission_id: str) -> Path:
+        return self.data / "submissions" / f"{submission_id}.json"
+
+    def result_path(self, submission_id: str) -> Path:
+        return self.data / "results" / f"{submission_id}.json"
+
+    def image_path(self, submission_id: str, kind: str, index: int) -> Path:
+        return self.data / "results" / submission_id / _image_name(kind, index)
+
+    # The server's side.
+
+    def submit(self, exercise: Exercise, source: str) -> dict:
+        """Written to disk, then enqueued: once this returns, the submission cannot be lost."""
+        submission_id = uuid.uuid4().hex
+        record = {"id": submission_id, "exercise": exercise.id, "source": source, "submitted": _now_iso()}
+        write_atomically(self.submission_path(submission_id), json.dumps(record).encode())
+        self._enqueue(submission_id, exercise.id, source)
+        with self._open_lock:  # after the enqueue: the sweep must not enqueue it a second time
+            self._open.add(submission_id)
+        return {"id": submission_id, "status": "queued", "position": self._position(submission_id)}
+
+    def _enqueue(self, submission_id: str, exercise_id: str, source: str) -> None:
+        self.huey.enqueue(self._grade_task.s(submission_id, exercise_id, source, id=submission_id))
+
+    def status(self, submission_id: str) -> dict | None:
+        """None for an id that was never acknowledged."""
+        if not self.submission_path(submission_id).is_file():
+            return None
+        record = self._result(submission_id)
+        if record is not None:
+            return {"id": submission_id, "status": "done", "result": record["result"], "images": record["images"]}
+        lease = self._lease(submission_id)
+        if lease is not None and self._alive(lease):
+            return {"id": submission_id, "status": "grading", "progress": lease["progress"]}
+        return {"id": submission_id, "status": "queued", "position": self._position(submission_id)}
+
+    def _position(self, submission_id: str) -> int:
+        """How many submissions are ahead in the queue (all of them if it is between two queues:
+        dequeued by a grader that has not taken its lease yet, or waiting for the sweep)."""
+        ahead = [task.id for task in self.huey.pending() if task.name == "grade_submission"]
+        return ahead.index(submission_id) if submission_id in ahead else len(ahead)
+
+    def _result(self, submission_id: str) -> dict | None:
+        path = self.result_path(submission_id)
+        if not path.is_file():
+            self.collect(submission_id)
+        try:
+            return json.loads(path.read_bytes())
+        except FileNotFoundError:
+            return None
+
+    def collect(self, submission_id: str) -> bool:
+        """Moves a grader's stored result to disk: the PNGs, then the result file that says «done»."""
+        blob = self.storage.peek_data(f"result:{submission_id}")
+        if blob is EmptyData:
+            return False
+        stored = json.loads(blob)
+        for name, png in stored.pop("pngs").items():
+            write_atomically(self.data / "results" / submission_id / name, base64.b64decode(png))
+        write_atomically(self.result_path(submission_id), json.dumps(stored).encode())
+        self.storage.put_data(f"done:{submission_id}", b"1")
+        self.storage.delete_data(f"result:{submission_id}")
+        with self._open_lock:
+            self._open.discard(submission_id)
+        return True
+
+    def recover(self) -> int:
+        """At start-up: every submission on disk without a result joins the sweep's set; then one sweep."""
+        folder = self.data / "submissions"
+        found = {path.stem for path in folder.glob("*.json")} if folder.is_dir() else set()
+        with self._open_lock:
+            self._open |= {sid for sid in found if not self.result_path(sid).is_file()}
+        return self.sweep()
+
+    def sweep(self) -> int:
+        """Re-enqueues the open submissions that no grader has or will pick up; returns how many."""
+        with self._open_lock:
+            candidates = sorted(self._open, key=lambda sid: self.submission_path(sid).stat().st_mtime)
+        pending = {task.id for task in [*self.huey.pending(), *self.huey.scheduled()]}  # scheduled: a retry
+        enqueued = 0
+        for submission_id in candidates:
+            if self.collect(submission_id) or submission_id in pending:
+                continue
+            lease = self._lease(submission_id)
+            if lease is not None and self._alive(lease):
+                continue
+            record = json.loads(self.submission_path(submission_id).read_bytes())
+            self._enqueue(submission_id, record["exercise"], record["source"])
+            enqueued += 1
+        return enqueued
+
+    def run_sweeper(self, stop: threading.Event) -> threading.Thread:
+        def sweep_until_stopped() -> None:
+            while not stop.wait(SWEEP_SECONDS):
+                try:
+                    self.sweep()
+                except Exception:  # a queue unreachable for a moment (Redis restarting): the next sweep retries
+                    logger.exception("the grading sweep failed")
+
+        thread = threading.Thread(target=sweep_until_stopped, name="grading-sweep", daemon=True)
+        thread.start()
+        return thread
+
+    def attempts(self, submission_id: str) -> int:
+        """How many gradings of the submission have started (incr by 0 reads the counter)."""
+        return self.storage.incr(f"attempts:{submission_id}", 0)
+
+    def reference_job(self, exercise: Exercise, index: int) -> Result:
+        """Asks a grader for the solution's PNG in one configuration: `get()` is None until it is there."""
+        return self._reference_task(exercise.id, index)
+
+    # The leases.
+
+    def _lease(self, submission_id: str) -> dict | None:
+        value = self.storage.peek_data(f"lease:{submission_id}")
+        return None if value is EmptyData else json.loads(value)
+
+    def _alive(self, lease: dict) -> bool:
+        if lease["host"] == HOST and not _pid_running(lease["pid"]):
+            return False
+        return lease["until"] > time.time()
+
+    def _lease_value(self, progress: float) -> bytes:
+        until = time.time() + LEASE_SECONDS
+        return json.dumps({"host": HOST, "pid": os.getpid(), "until": until, "progress": progress}).encode()
+
+    def _take_lease(self, submission_id: str) -> bool:
+        key = f"lease:{submission_id}"
+        if self.storage.put_if_empty(key, self._lease_value(0.0)):
+            return True
+        lease = self._lease(submission_id)
+        if lease is not None and self._alive(lease):
+            return False
+        # Its holder died: take it over. Two graders doing so at once would grade twice, but
+        # `result:` is written with put_if_empty, so the first result is the one that stays.
+        self.storage.put_data(key, self._lease_value(0.0))
+        return True
+
+    # The worker's side.
+
+    def consumer(self, site_url: str, workers: int, embedded: bool) -> Consumer:
+        """Huey's consumer with `workers` threads. Embedded in the server, it leaves the signals to
+        uvicorn; the caller starts it (`start()`) and stops it (`stop(graceful=True)`)."""
+        self.site_url = site_url
+        consumer_class = _EmbeddedConsumer if embedded else Consumer
+        initial, longest = POLL_SECONDS
+        return consumer_class(self.huey, workers=workers, worker_type="thread", initial_delay=initial,
+                              max_delay=longest, backoff=1.5, periodic=False,
+                              shutdown_timeout=SHUTDOWN_SECONDS if embedded else None)
+
+    def _renderer(self) -> Renderer:
+        renderer = getattr(self._local, "renderer", None)
+        if renderer is None:
+            renderer = self._local.renderer = Renderer(self.site_url)
+        return renderer
+
+    def _close_renderer(self) -> None:
+        renderer = getattr(self._local, "renderer", None)
+        self._local.renderer = None
+        if renderer is not None:
+            renderer.close()
+
+    def _finished(self, submission_id: str) -> bool:
+        return any(self.storage.has_data_for_key(f"{kind}:{submission_id}") for kind in ("result", "done"))
+
+    def _grade_submission(self, submission_id: str, exercise_id: str, source: str) -> None:
+        if self._finished(submission_id) or not self._take_lease(submission_id):
+            return
+        try:
+            attempt = self.storage.incr(f"attempts:{submission_id}")
+            started = time.perf_counter()
+            if attempt > MAX_ATTEMPTS:
+                self._store(submission_id, _failure(f"the grader failed {MAX_ATTEMPTS} times on this submission"), 0.0)
+                return
+            exercise = self.exercises[exercise_id]
+
+            def report(progress: float) -> None:
+                self.storage.put_data(f"lease:{submission_id}", self._lease_value(progress))
+
+            renderer = _ProgressRenderer(self._renderer(), source, len(exercise.configs), report)
+            try:
+                result = grade(renderer, exercise, source)
+            except Exception:
+                self._close_renderer()  # whatever broke, the next task starts from a new browser
+                raise  # Huey retries the task
+            self._store(submission_id, result, time.perf_counter() - started)
+        finally:
+            self.storage.delete_data(f"lease:{submission_id}")
+
+    def _store(self, submission_id: str, result: GradeResult | dict, seconds: float) -> None:
+        summary = result.summary() if isinstance(result, GradeResult) else result
+        configs = result.configs if isinstance(result, GradeResult) else []
+        pngs = {
+            _image_name(kind, index): base64.b64encode(getattr(config, kind)).decode()
+            for index, config in enumerate(configs)
+            for kind in IMAGE_KINDS
+        }
+        images = [
+            {kind: f"/api/submissions/{submission_id}/{kind}/{index}.png" for kind in IMAGE_KINDS}
+            for index in range(len(configs))
+        ]
+        stored = {"id": submission_id, "graded": _now_iso(), "seconds": round(seconds, 3), "result": summary,
+                  "images": images, "pngs": pngs}
+        self.storage.put_if_empty(f"result:{submission_id}", json.dumps(stored).encode())
+
+    def _reference_image(self, exercise_id: str, index: int) -> bytes:
+        return reference_image(self._renderer(), self.exercises[exercise_id], index)
+
+
+def _failure(log: str) -> dict:
+    """A result the student is not to blame for, shaped like GradeResult.summary()."""
+    return {"status": "error", "score": 0, "passed": False, "log": log, "configs": []}
+
+
+class _EmbeddedConsumer(Consumer):
+    def _set_signal_handlers(self) -> None:
+        """In the server, SIGINT and SIGTERM belong to uvicorn, which stops the consumer at shutdown."""

@@ -1,0 +1,155 @@
+"""Routes of the exercises' grading (see server/grading/queue.py for what happens behind them).
+
+    POST /api/exercises/<id>/submissions  {"source": "<GLSL>"}
+        → 202 {id, status: "queued", position}, once the submission is on disk and enqueued;
+          413 over 64 KB of source (or a body over MAX_BODY_BYTES), 422 without a string
+          `source`, 404 for an unknown exercise.
+    GET /api/submissions/<id> → {id, status: queued|grading|done, position (queued: how many
+        are ahead), progress (grading: configurations done / configurations), result and
+        images (done: GradeResult.summary() and the URLs of each configuration's PNGs)}.
+    GET /api/submissions/<id>/<image|reference|heatmap>/<i>.png → a graded configuration's PNG.
+    GET /api/exercises/<id>/reference/<i>.png → the solution's render in configuration i.
+
+Nothing blocking runs on the event loop: the disk and the queue are reached from the
+thread pool, and rendering happens in the graders' threads or processes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import re
+import threading
+from contextlib import asynccontextmanager
+from typing import AsyncIterator
+
+from fastapi import APIRouter, FastAPI, HTTPException, Request
+from fastapi.responses import FileResponse, JSONResponse, Response
+from huey.exceptions import TaskException
+
+from server.exercises import Exercise
+from server.grading.grade import MAX_SOURCE_BYTES
+from server.grading.queue import IMAGE_KINDS, GradingQueue
+from server.i18n import both_languages
+
+# The JSON of a 64 KB source is larger than the source (escapes), never this large.
+MAX_BODY_BYTES = 1024 * 1024
+SUBMISSION_ID = re.compile(r"[0-9a-f]{32}")
+INDEX = re.compile(r"0|[1-9][0-9]{0,2}")
+REFERENCE_WAIT = 60.0  # seconds a page waits for a busy grader to render a reference
+REFERENCE_POLL = 0.1
+
+
+def _too_large(what: str) -> HTTPException:
+    """The student reads this one (the page shows the detail): in both languages, then the numbers."""
+    texts = both_languages("grading.too-large").values()
+    limit = " / ".join(text.format(limit=MAX_SOURCE_BYTES // 1024) for text in texts)
+    return HTTPException(status_code=413, detail=f"{limit} ({what}; at most {MAX_SOURCE_BYTES} bytes of UTF-8)")
+
+
+def _invalid(message: str) -> HTTPException:
+    return HTTPException(status_code=422, detail=message)
+
+
+async def _body(request: Request) -> bytes:
+    """The request body, refused before it is read whole when it is larger than MAX_BODY_BYTES."""
+    length = request.headers.get("content-length", "")
+    if length.isdigit() and int(length) > MAX_BODY_BYTES:
+        raise _too_large(f"the request has {length} bytes")
+    body = bytearray()
+    async for chunk in request.stream():
+        body += chunk
+        if len(body) > MAX_BODY_BYTES:
+            raise _too_large(f"the request has more than {MAX_BODY_BYTES} bytes")
+    return bytes(body)
+
+
+def _source(body: bytes) -> str:
+    try:
+        data = json.loads(body)
+    except ValueError:
+        raise _invalid('the body must be JSON: {"source": "<GLSL>"}') from None
+    source = data.get("source") if isinstance(data, dict) else None
+    if not isinstance(source, str):
+        raise _invalid('the body must be JSON with a string field "source": {"source": "<GLSL>"}')
+    try:
+        size = len(source.encode("utf-8"))
+    except UnicodeEncodeError:
+        raise _invalid("the source is not valid Unicode text") from None
+    if size > MAX_SOURCE_BYTES:
+        raise _too_large(f"the source has {size} bytes")
+    return source
+
+
+def _exercise(exercises: dict[str, Exercise], exercise_id: str) -> Exercise:
+    exercise = exercises.get(exercise_id)
+    if exercise is None:
+        raise HTTPException(status_code=404, detail="no such exercise")
+    return exercise
+
+
+def _config_index(exercise: Exercise, text: str) -> int:
+    if not INDEX.fullmatch(text) or int(text) >= len(exercise.configs):
+        raise HTTPException(status_code=404, detail=f"the exercise has configurations 0 to {len(exercise.configs) - 1}")
+    return int(text)
+
+
+def create_router(exercises: dict[str, Exercise], graders: int = 0, site_url: str | None = None) -> APIRouter:
+    """`graders` worker threads in this process, each rendering from `site_url` (this server):
+    `python -m server` grades by itself; with 0, other processes (`python -m server.grader`) do."""
+    queue = GradingQueue(exercises)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        await asyncio.to_thread(queue.recover)  # what a crash left: graded now, not lost
+        stop = threading.Event()
+        queue.run_sweeper(stop)
+        consumer = queue.consumer(site_url, graders, embedded=True) if graders else None
+        if consumer is not None:
+            consumer.start()
+        yield
+        stop.set()
+        if consumer is not None:
+            await asyncio.to_thread(consumer.stop, graceful=True)
+
+    router = APIRouter(lifespan=lifespan)
+
+    @router.post("/api/exercises/{exercise_id}/submissions", status_code=202)
+    async def submit(request: Request, exercise_id: str) -> JSONResponse:
+        exercise = _exercise(exercises, exercise_id)
+        source = _source(await _body(request))
+        answer = await asyncio.to_thread(queue.submit, exercise, source)
+        return JSONResponse(answer, status_code=202, headers={"Cache-Control": "no-store"})
+
+    @router.get("/api/submissions/{submission_id}")
+    def submission(submission_id: str) -> JSONResponse:
+        answer = queue.status(submission_id) if SUBMISSION_ID.fullmatch(submission_id) else None
+        if answer is None:
+            raise HTTPException(status_code=404, detail="no such submission")
+        return JSONResponse(answer, headers={"Cache-Control": "no-store"})
+
+    @router.get("/api/submissions/{submission_id}/{kind}/{index}.png")
+    def submission_image(submission_id: str, kind: str, index: str) -> FileResponse:
+        valid = SUBMISSION_ID.fullmatch(submission_id) and kind in IMAGE_KINDS and INDEX.fullmatch(index)
+        path = queue.image_path(submission_id, kind, int(index)) if valid else None
+        if path is None or not path.is_file():
+            raise HTTPException(status_code=404, detail="no such image")
+        return FileResponse(path, media_type="image/png", headers={"Cache-Control": "private, max-age=31536000"})
+
+    @router.get("/api/exercises/{exercise_id}/reference/{index}.png")
+    async def reference(exercise_id: str, index: str) -> Response:
+        exercise = _exercise(exercises, exercise_id)
+        job = await asyncio.to_thread(queue.reference_job, exercise, _config_index(exercise, index))
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + REFERENCE_WAIT
+        try:
+            while (png := await asyncio.to_thread(job.get)) is None:
+                if loop.time() > deadline:
+                    await asyncio.to_thread(job.revoke)
+                    raise HTTPException(status_code=503, detail="no grader is free to render the reference: try again")
+                await asyncio.sleep(REFERENCE_POLL)
+        except TaskException as error:
+            raise HTTPException(status_code=503, detail=f"the grader could not render the reference: {error}") from None
+        return Response(png, media_type="image/png", headers={"Cache-Control": "no-cache"})
+
+    return router

@@ -1,0 +1,209 @@
+"""The submission API and the grading queue: refusals, a real grading end to end, 20 at once
+while the server keeps answering, and a SIGKILL that loses nothing and grades nothing twice.
+
+The end-to-end tests run `python -m server` as a subprocess with its own REALISMO_DATA: the
+server, its embedded Huey consumer and its graders' Chromium, exactly as deployed (and, after
+the SIGKILL, `python -m server.grader` beside it).
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from concurrent.futures import ThreadPoolExecutor
+from typing import Iterator
+
+import httpx2
+import pytest
+from fastapi.testclient import TestClient
+
+from server.app import create_app
+from server.exercises import load_exercises
+from server.grading.grade import MAX_SOURCE_BYTES
+from server.grading.queue import QUEUE_VARIABLE, GradingQueue
+from server.png import decode_png
+from server.reference_jobs import DATA_VARIABLE
+from tests.test_grading import ENDLESS
+from tools.live_server import grader_process, server_process
+
+EXERCISES = load_exercises()
+EXERCISE = EXERCISES["transparency-alpha"]  # the first exercise written, 3 configurations at 256×192
+SUBMIT = f"/api/exercises/{EXERCISE.id}/submissions"
+GRADE_SECONDS = 120  # twenty gradings on a busy 2-core machine
+
+
+@pytest.fixture
+def client(tmp_path, monkeypatch) -> Iterator[TestClient]:
+    """The app in this process with no grader: what the routes answer, not what grading does."""
+    monkeypatch.setenv(DATA_VARIABLE, str(tmp_path))
+    monkeypatch.delenv(QUEUE_VARIABLE, raising=False)
+    with TestClient(create_app(), raise_server_exceptions=False) as test_client:
+        yield test_client
+
+
+def test_sources_over_64_kb_are_refused(client, tmp_path):
+    at_limit = "é" * (MAX_SOURCE_BYTES // 2)  # two bytes each in UTF-8: the limit is in bytes
+    accepted = client.post(SUBMIT, json={"source": at_limit})
+    assert accepted.status_code == 202, accepted.text
+    refused = client.post(SUBMIT, json={"source": at_limit + "x"})
+    assert refused.status_code == 413
+    detail = refused.json()["detail"]
+    assert detail.startswith("El código pasa de 64 KB / The code is over 64 KB") and "65537 bytes" in detail
+    # A body far larger than any submission is refused on its length, or while it streams in.
+    json_type = {"content-type": "application/json"}
+    assert client.post(SUBMIT, content=b"x" * (2 << 20), headers=json_type).status_code == 413
+    assert client.post(SUBMIT, content=(b"x" * 65536 for _ in range(32)), headers=json_type).status_code == 413
+    written = list((tmp_path / "submissions").glob("*.json"))
+    assert [path.stem for path in written] == [accepted.json()["id"]]  # nothing refused was kept
+
+
+@pytest.mark.parametrize(
+    "body",
+    [b"", b"{", b"[]", b'"void main() {}"', b"{}", b'{"source": null}', b'{"source": 12}',
+     b'{"source": ["x"]}', b'{"code": "void main() {}"}', b'{"source": "\\ud800"}'],
+)
+def test_malformed_submissions_are_422(client, body):
+    response = client.post(SUBMIT, content=body, headers={"content-type": "application/json"})
+    assert response.status_code == 422 and "source" in response.json()["detail"]
+
+
+def test_unknown_exercises_submissions_and_images_are_404(client):
+    accepted = client.post(SUBMIT, json={"source": "void main() {}"}).json()
+    assert accepted["status"] == "queued" and accepted["position"] == 0
+    submission = accepted["id"]
+    assert client.get(f"/api/submissions/{submission}").json() == {"id": submission, "status": "queued", "position": 0}
+    assert client.post("/api/exercises/no-such-exercise/submissions", json={"source": "x"}).status_code == 404
+    for path in [
+        "/api/submissions/" + "0" * 32,  # well formed, never acknowledged
+        "/api/submissions/" + submission.upper(),
+        "/api/submissions/" + submission[:-1],
+        "/api/submissions/" + submission + "0",
+        "/api/submissions/..%2F..%2Fsubmissions%2F" + submission,
+        "/api/submissions/%2E%2E",
+        f"/api/submissions/{submission}/image/0.png",  # not graded yet
+        f"/api/submissions/{submission}/solution/0.png",
+        f"/api/submissions/{submission}/image/-1.png",
+        f"/api/submissions/{submission}/image/00.png",
+        f"/api/submissions/{submission}/..%2F..%2F..%2Fsubmissions%2F{submission}.json/0.png",
+        f"/api/exercises/{EXERCISE.id}/reference/{len(EXERCISE.configs)}.png",
+        f"/api/exercises/{EXERCISE.id}/reference/x.png",
+        "/api/exercises/no-such-exercise/reference/0.png",
+    ]:
+        assert client.get(path).status_code == 404, path
+
+
+def submit(url: str, source: str) -> dict:
+    response = httpx2.post(f"{url}{SUBMIT}", json={"source": source}, timeout=10)
+    assert response.status_code == 202, response.text
+    answer = response.json()
+    assert answer["status"] == "queued" and answer["position"] >= 0
+    return answer
+
+
+def wait_until_done(url: str, ids: list[str], seen: set[str] | None = None) -> dict[str, dict]:
+    """Polls every submission until all are done; `seen` collects the states passed through."""
+    done: dict[str, dict] = {}
+    deadline = time.monotonic() + GRADE_SECONDS
+    while len(done) < len(ids):
+        for submission in ids:
+            if submission in done:
+                continue
+            answer = httpx2.get(f"{url}/api/submissions/{submission}", timeout=10).json()
+            if seen is not None:
+                seen.add(answer["status"])
+            if answer["status"] == "grading":
+                assert 0 <= answer["progress"] <= 1
+            elif answer["status"] == "queued":
+                assert answer["position"] >= 0
+            else:
+                assert answer["status"] == "done", answer
+                done[submission] = answer
+        assert time.monotonic() < deadline, f"{len(ids) - len(done)} submissions not graded in time"
+        time.sleep(0.05)
+    return done
+
+
+def test_submissions_are_graded_one_and_twenty_at_once(tmp_path):
+    """One server for both parts (under pytest-xdist a module fixture would start one per worker)."""
+    with server_process(tmp_path, graders=2) as (url, _):
+        the_solution_goes_queued_grading_done_with_100(url)
+        twenty_at_once_are_all_graded_while_the_server_answers(url)
+
+
+def the_solution_goes_queued_grading_done_with_100(url: str) -> None:
+    submission = submit(url, EXERCISE.solution_source())["id"]
+    seen: set[str] = set()
+    answer = wait_until_done(url, [submission], seen)[submission]
+    assert seen >= {"grading", "done"}
+    result = answer["result"]
+    assert result["status"] == "graded" and result["score"] == 100 and result["passed"] is True
+    assert len(answer["images"]) == len(EXERCISE.configs)
+    width, height = EXERCISE.size
+    for index, images in enumerate(answer["images"]):
+        pngs = {kind: httpx2.get(url + path, timeout=10) for kind, path in images.items()}
+        assert all(response.status_code == 200 for response in pngs.values())
+        assert all(decode_png(response.content).shape == (height, width, 4) for response in pngs.values())
+        reference = httpx2.get(f"{url}/api/exercises/{EXERCISE.id}/reference/{index}.png", timeout=60)
+        assert reference.status_code == 200 and reference.content == pngs["reference"].content
+
+
+def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:
+    """One loops forever (a grader is stuck for the time limit, then replaces its browser), one
+    does not compile; the rest alternate two sources, so that each grader keeps both pages
+    warm and the file stays short: what is tested is the queue, not the speed of a page load."""
+    answers = [EXERCISE.solution_source(), EXERCISE.wrong[0].read_text()]
+    broken = EXERCISE.solution_source().replace("material.alpha);", "material.alpha)")
+    sources = [ENDLESS, broken, *(answers[i % len(answers)] for i in range(18))]
+    with ThreadPoolExecutor(max_workers=20) as pool:
+        acknowledged = list(pool.map(lambda source: submit(url, source), sources))
+    ids = [answer["id"] for answer in acknowledged]
+    assert len(set(ids)) == 20
+    # While the graders work (one of them hung by the endless loop), another request is
+    # answered in under a second, every time.
+    slowest = 0.0
+    for _ in range(10):
+        start = time.perf_counter()
+        assert httpx2.get(f"{url}/api/demos", timeout=10).status_code == 200
+        slowest = max(slowest, time.perf_counter() - start)
+        time.sleep(0.2)
+    states = httpx2.get(f"{url}/api/submissions/{ids[-1]}", timeout=10).json()
+    assert states["status"] in ("queued", "grading")  # the measurement above was made during the grading
+    assert slowest < 1.0
+    done = wait_until_done(url, ids)
+    endless, does_not_compile = (done[submission]["result"] for submission in ids[:2])
+    assert (endless["status"], endless["score"], endless["passed"]) == ("timeout", 0, False)
+    assert "Tiempo agotado" in endless["log"]
+    assert (does_not_compile["status"], does_not_compile["score"]) == ("compile-error", 0)
+    assert "syntax error" in does_not_compile["log"]
+    for source, submission in zip(sources[2:], ids[2:]):
+        result = done[submission]["result"]
+        assert result["status"] == "graded"
+        if source == answers[0]:
+            assert result["score"] == 100
+        else:
+            assert result["score"] < EXERCISE.pass_mark, (submission, result)
+
+
+def test_a_sigkill_loses_no_acknowledged_submission_and_grades_none_twice(tmp_path):
+    sources = [EXERCISE.solution_source(), EXERCISE.wrong[0].read_text(), EXERCISE.solution_source()]
+    with server_process(tmp_path, graders=1) as (url, process):
+        ids = [submit(url, source)["id"] for source in sources]
+        deadline = time.monotonic() + GRADE_SECONDS
+        while httpx2.get(f"{url}/api/submissions/{ids[0]}", timeout=10).json()["status"] == "queued":
+            assert time.monotonic() < deadline, "the first submission was never graded"
+            time.sleep(0.05)
+        process.send_signal(signal.SIGKILL)  # mid-grading, with the others queued
+        process.wait()
+    queue = GradingQueue(EXERCISES, data=tmp_path, url="")  # the same SQLite file, read from here
+    never_started = [sid for sid in ids if queue.attempts(sid) == 0]
+    assert len(never_started) >= 2, "the kill came too late: nothing was left in the queue"
+    # Back with its own grader and one more (`python -m server.grader`): two consumers, one queue.
+    with server_process(tmp_path, graders=1) as (url, _), grader_process(url, tmp_path, workers=1):
+        done = wait_until_done(url, ids)
+    attempts = sorted(queue.attempts(sid) for sid in ids)
+    # Started twice at most the one submission that the single grader had under way when it was killed.
+    assert attempts in ([1] * len(ids), [1] * (len(ids) - 1) + [2]), attempts
+    assert all(done[sid]["result"]["status"] == "graded" for sid in ids)
+    assert done[ids[0]]["result"]["score"] == 100
+    results = list((tmp_path / "results").glob("*.json"))
+    assert sorted(path.stem for path in results) == sorted(ids)
