@@ -2,7 +2,8 @@
 // pass can read them: the buffer views, the mirror's texture and SSAO's buffers.
 // `colors` names the internal format of each colour attachment (COLOR_ATTACHMENT0,
 // 1, …: a shader with several outputs fills them all); `depth: false` leaves the
-// depth attachment out (a full-screen pass needs none).
+// depth attachment out (a full-screen pass needs none); `filter: "LINEAR"` makes the
+// colour textures read bilinearly when they are resampled (the depth stays NEAREST).
 const COLOR_FORMATS = {
   RGBA8: ["RGBA8", "RGBA", "UNSIGNED_BYTE"],
   R8: ["R8", "RED", "UNSIGNED_BYTE"],
@@ -11,7 +12,7 @@ const COLOR_FORMATS = {
   R32F: ["R32F", "RED", "FLOAT"],
 };
 
-export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth: withDepth = true } = {}) {
+export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth: withDepth = true, filter = "NEAREST" } = {}) {
   const formats = colorFormats.map((name) => COLOR_FORMATS[name].map((constant) => gl[constant]));
   const framebuffer = gl.createFramebuffer();
   const colors = formats.map(() => gl.createTexture());
@@ -25,7 +26,7 @@ export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth:
     formats.forEach(([internalFormat, format, type], index) => {
       gl.bindTexture(gl.TEXTURE_2D, colors[index]);
       gl.texImage2D(gl.TEXTURE_2D, 0, internalFormat, width, height, 0, format, type, null);
-      nearest(gl);
+      sampling(gl, gl[filter]);
       gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + index, gl.TEXTURE_2D, colors[index], 0);
     });
     gl.drawBuffers(colors.map((_, index) => gl.COLOR_ATTACHMENT0 + index));
@@ -33,7 +34,7 @@ export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth:
       // Depth and stencil together, so lessons that use the stencil buffer still work.
       gl.bindTexture(gl.TEXTURE_2D, depth);
       gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH24_STENCIL8, width, height, 0, gl.DEPTH_STENCIL, gl.UNSIGNED_INT_24_8, null);
-      nearest(gl);
+      sampling(gl, gl.NEAREST);
       gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_STENCIL_ATTACHMENT, gl.TEXTURE_2D, depth, 0);
     }
     gl.bindTexture(gl.TEXTURE_2D, null);
@@ -44,9 +45,9 @@ export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth:
   return target;
 }
 
-function nearest(gl) {
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+function sampling(gl, filter) {
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
 }

@@ -87,7 +87,9 @@ export async function init(gl) {
   ]);
   const planeMesh = createMesh(gl, examplePlane);
   const objects = buildScene(createMesh(gl, exampleCube), planeMesh, createMesh(gl, exampleSphere));
-  return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, target: createFramebuffer(gl) };
+  // The reflection texture is resampled onto the mirror: read bilinearly (LINEAR).
+  const target = createFramebuffer(gl, { filter: "LINEAR" });
+  return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, target };
 }
 
 const mirrorOf = (params) => MIRRORS[params.mirror];
@@ -210,13 +212,7 @@ function renderReflectionTexture(gl, state, frame) {
   const { target } = state;
   const { params } = frame;
   const size = params.textureSize;
-  if (target.width !== size) {
-    target.resize(size, size);
-    gl.bindTexture(gl.TEXTURE_2D, target.color);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR); // resampled: bilinear
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
-    gl.bindTexture(gl.TEXTURE_2D, null);
-  }
+  target.resize(size, size);
   const camera = reflectedCamera(frame);
   gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
   gl.disable(gl.SCISSOR_TEST); // demo.js scissors to the canvas view; the texture is whole

@@ -120,18 +120,7 @@ export async function init(gl, { redraw }) {
 
 // An R8 occlusion buffer. The canvas reads it with LINEAR filtering: bilinear
 // upsampling when it is half the size; passes 2 and 3 read texel centres, exact.
-function occlusionBuffer(gl) {
-  const target = createFramebuffer(gl, { colors: ["R8"], depth: false });
-  const resize = target.resize;
-  target.resize = (width, height) => {
-    resize(width, height);
-    gl.bindTexture(gl.TEXTURE_2D, target.color);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
-    gl.bindTexture(gl.TEXTURE_2D, null);
-  };
-  return target;
-}
+const occlusionBuffer = (gl) => createFramebuffer(gl, { colors: ["R8"], depth: false, filter: "LINEAR" });
 
 function drawObjects(program, objects) {
   for (const object of objects) {
