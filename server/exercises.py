@@ -5,6 +5,8 @@ lesson it builds on, the lesson's shader file that the student rewrites, the
 grading configurations and the pass mark), the starter shader with its TODOs, the
 solution (`solution.frag` or `solution.vert`, read by the grader only: see
 server/static.py) and the plausible wrong answers the score is calibrated on.
+Loading makes the folder and the solution private to the server's own user (the
+grader's browser runs as another: tools/browser.py).
 
 A mistake in any folder stops the server with a message that names the file and
 the field (ExerciseError), so a class never meets a broken exercise.
@@ -12,6 +14,7 @@ the field (ExerciseError), so a class never meets a broken exercise.
 
 from __future__ import annotations
 
+import logging
 import os
 import re
 import tomllib
@@ -30,6 +33,8 @@ SHADER_SUFFIXES = (".frag", ".vert")
 MIN_CONFIGS = 3  # one image could be hard-coded; three cameras or lights cannot
 MIN_WRONG_ANSWERS = 2
 GRADING_SIZES = range(64, 513)
+
+log = logging.getLogger(__name__)
 
 
 class ExerciseError(ValueError):
@@ -173,5 +178,20 @@ def load_exercises(directory: Path | None = None) -> dict[str, Exercise]:
     if not directory.is_dir():
         return {}
     folders = sorted(path for path in directory.iterdir() if path.is_dir() and not path.name.startswith("."))
-    return {folder.name: load_exercise(folder) for folder in folders}
+    exercises = {folder.name: load_exercise(folder) for folder in folders}
+    for exercise in exercises.values():
+        _make_private(exercise)
+    return exercises
+
+
+def _make_private(exercise: Exercise) -> None:
+    """The folder 0700 (its wrong answers are near-solutions) and the solution 0600, where a
+    checkout gives 0755 and 0644: the grader reads the solution and hands the page only
+    its source, so the browser's user (tools/browser.py) needs to open none of these."""
+    for path, mode in ((exercise.folder, 0o700), (exercise.solution, 0o600)):
+        if path.stat().st_mode & 0o077:
+            try:
+                path.chmod(mode)
+            except OSError as error:  # not our file, or a read-only checkout: the server still works
+                log.warning("%s stays readable by other users: %s", path, error)
 

@@ -6,13 +6,14 @@
     GET /api/ssao/reference/<key>.png → the image, immutable (the key is a content hash).
 
 The page polls the first route until it says done, showing the progress meanwhile.
-Every bad parameter is a 422 whose detail names it.
+Every bad parameter is a 422 whose detail names it. A new reference while
+MAX_PENDING others are pending is a 503 with Retry-After: the page waits that long
+and asks again.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from contextlib import asynccontextmanager
 from typing import AsyncIterator
 
@@ -21,13 +22,15 @@ from fastapi import APIRouter, FastAPI, HTTPException
 from fastapi.responses import FileResponse, JSONResponse
 
 from server.ambient_occlusion import column_major
-from server.reference_jobs import ReferenceJobs, ReferenceRequest, cache_dir, image_path
+from server.i18n import both_languages
+from server.reference_jobs import (
+    KEY, MAX_PENDING, Busy, ReferenceJobs, ReferenceRequest, cache_dir, image_path, mark_used,
+)
 
 SIZE_RANGE = (16, 512)
 RADIUS_RANGE = (0.05, 2.0)  # the lesson's radius parameter
 # Beyond this condition number a camera matrix is singular for all practical purposes.
 MAX_CONDITION = 1e12
-KEY = re.compile(r"[0-9a-f]{64}")
 
 
 def _invalid(message: str) -> HTTPException:
@@ -66,6 +69,14 @@ def _invertible(name: str, values: tuple[float, ...]) -> None:
         raise _invalid(f"{name} is not an invertible matrix")
 
 
+def _busy(busy: Busy) -> HTTPException:
+    """The page shows its own text; this one is for whoever calls the API: in both languages."""
+    texts = both_languages("ssao.reference-busy").values()
+    detail = " / ".join(text.format(jobs=MAX_PENDING, seconds=busy.retry_after) for text in texts)
+    headers = {"Retry-After": str(busy.retry_after), "Cache-Control": "no-store"}
+    return HTTPException(status_code=503, detail=detail, headers=headers)
+
+
 def create_router() -> APIRouter:
     """One router, and one set of jobs, per app: an app that shuts down does not cancel another's work."""
     jobs = ReferenceJobs()
@@ -94,7 +105,10 @@ def create_router() -> APIRouter:
         )
         _invertible("view", request.view)
         _invertible("projection", request.projection)
-        answer = jobs.status(request)
+        try:
+            answer = jobs.status(request)
+        except Busy as busy:
+            raise _busy(busy) from None
         return JSONResponse(
             answer, status_code=200 if answer["status"] == "done" else 202, headers={"Cache-Control": "no-store"}
         )
@@ -104,6 +118,7 @@ def create_router() -> APIRouter:
         path = image_path(cache_dir(), key) if KEY.fullmatch(key) else None
         if path is None or not path.is_file():
             raise HTTPException(status_code=404, detail="no such reference image")
+        mark_used(cache_dir(), key)
         return FileResponse(path, media_type="image/png", headers={"Cache-Control": "public, max-age=31536000, immutable"})
 
     return router

@@ -3,12 +3,19 @@
 A reference takes seconds of numpy, so it is never computed on the request path:
 one spawned worker process computes one reference at a time (others queue), a
 second request for a reference being computed joins that job, and the worker
-reports the fraction done through a small file beside the cache entry.
+reports the fraction done through a small file beside the cache entry. At most
+MAX_PENDING references wait or compute at once: beyond that a new one is refused
+(Busy) rather than queued for minutes. The worker watches the server's pid and ends
+when the server does, even killed by SIGKILL.
 
 The cache is `$REALISMO_DATA/ssao-reference/` (default `<repo>/data/`), one entry
 per key: `<key>.png`, and `<key>.json` with how long it took (written last, so it
 marks a complete entry). The key is a content hash of everything the image depends
 on, so an entry never goes stale: a changed scene file or algorithm is another key.
+The folder is kept under `$REALISMO_REFERENCE_CACHE_MB` megabytes (default 200) by
+deleting the least recently used entries after each job; "used" is the record's
+mtime, touched whenever an entry is found or served, so that servers sharing the
+folder agree on it without an index of their own.
 """
 
 from __future__ import annotations
@@ -17,10 +24,11 @@ import hashlib
 import json
 import multiprocessing
 import os
+import re
 import threading
 import time
 import uuid
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -30,6 +38,14 @@ from server.png import encode_png
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA_VARIABLE = "REALISMO_DATA"
+CACHE_VARIABLE = "REALISMO_REFERENCE_CACHE_MB"
+DEFAULT_CACHE_MB = 200.0
+# A page polls while its reference waits; past this many distinct references waiting,
+# the last would wait minutes: better to say so and let the page ask again.
+MAX_PENDING = 8
+BUSY_RETRY_SECONDS = 5  # a slot frees when the running job ends: seconds to half a minute
+PARENT_POLL_SECONDS = 0.5
+KEY = re.compile(r"[0-9a-f]{64}")
 
 
 def data_dir() -> Path:
@@ -39,6 +55,26 @@ def data_dir() -> Path:
 
 def cache_dir() -> Path:
     return data_dir() / "ssao-reference"
+
+
+def cache_limit() -> int:
+    """The cache's size limit in bytes; read at every job, like data_dir()."""
+    text = os.environ.get(CACHE_VARIABLE) or str(DEFAULT_CACHE_MB)
+    try:
+        megabytes = float(text)
+    except ValueError:
+        megabytes = -1.0
+    if not megabytes >= 0:  # also NaN
+        raise ValueError(f"{CACHE_VARIABLE} must be a number of megabytes, 0 or more, not {text!r}")
+    return int(megabytes * 1024 * 1024)
+
+
+class Busy(Exception):
+    """MAX_PENDING references are already waiting or computing: ask again in `retry_after` seconds."""
+
+    def __init__(self, retry_after: int) -> None:
+        super().__init__(f"{MAX_PENDING} references are pending")
+        self.retry_after = retry_after
 
 
 def _rounded(value: float) -> float:
@@ -93,8 +129,47 @@ def _read_json(path: Path) -> dict | float | None:
         return None
 
 
-def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest) -> None:
-    """The worker's job: the reference for `request`, into the cache entry `key`."""
+def mark_used(directory: Path, key: str) -> None:
+    """Makes the entry the most recently used (the eviction order)."""
+    try:
+        os.utime(_record_path(directory, key))
+    except FileNotFoundError:  # evicted meanwhile, by this server or another sharing the folder
+        pass
+
+
+def evict(directory: Path, limit: int, keep: str) -> None:
+    """Deletes the least recently used entries until the folder holds at most `limit` bytes.
+
+    An entry is every file named after its key, leftovers of a killed worker included.
+    `keep` (the entry just written) stays even when it alone is over the limit, or its
+    page would never get it; so does an entry with a progress file, which a job, here
+    or in another server sharing the folder, is writing.
+    """
+    entries: dict[str, list[tuple[Path, os.stat_result]]] = {}
+    for path in directory.iterdir():
+        name = path.name.split(".", 1)[0]
+        try:
+            stat = path.stat()
+        except FileNotFoundError:  # another server evicted it meanwhile
+            continue
+        if KEY.fullmatch(name):
+            entries.setdefault(name, []).append((path, stat))
+    total = sum(stat.st_size for files in entries.values() for _, stat in files)
+    for name in sorted(entries, key=lambda name: max(stat.st_mtime for _, stat in entries[name])):
+        if total <= limit:
+            break
+        files = entries[name]
+        if name == keep or any(path == _progress_path(directory, name) for path, _ in files):
+            continue
+        # The record first: without it the entry is no longer served, so a reader never gets half of one.
+        for path, stat in sorted(files, key=lambda item: item[0] != _record_path(directory, name)):
+            path.unlink(missing_ok=True)
+            total -= stat.st_size
+
+
+def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest, cache_bytes: int) -> None:
+    """The worker's job: the reference for `request`, into the cache entry `key`; then
+    the cache back under `cache_bytes`."""
     progress = _progress_path(directory, key)
     write_atomically(progress, b"0")
     start = time.perf_counter()
@@ -104,8 +179,36 @@ def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest) 
     )
     seconds = round(time.perf_counter() - start, 3)
     write_atomically(image_path(directory, key), encode_png(image))
-    write_atomically(_record_path(directory, key), json.dumps({**asdict(request), "seconds": seconds}).encode())
+    record = json.dumps({**asdict(request), "seconds": seconds}).encode()
+    # Trimmed, counting the record, before the record makes the entry complete: whoever
+    # is told "done" finds the folder already back under its limit.
+    evict(directory, cache_bytes - len(record), keep=key)
+    write_atomically(_record_path(directory, key), record)
     progress.unlink(missing_ok=True)
+
+
+def _watch_parent(parent: int) -> None:
+    """Run in the worker as it starts: ends it when the server that started it is gone.
+
+    The worker waits for jobs on a pipe whose other end it holds too, so the server's
+    death never reaches it; and it holds the resource tracker's pipe, which therefore
+    ends only with it. A dead parent's children are adopted by another process, so
+    getppid() changes; prctl(PR_SET_PDEATHSIG) would not do: it fires when the
+    *thread* that spawned the worker ends, and the server's request threads come and go.
+    """
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_SECONDS)
+        os._exit(1)  # not sys.exit: the main thread is blocked on the job pipe; the cache's writes are atomic
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
+
+
+def start_worker() -> Executor:
+    # spawn, not fork: the server's threads and event loop must not be copied into the worker.
+    return ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_watch_parent, initargs=(os.getpid(),))
 
 
 class ReferenceJobs:
@@ -114,11 +217,12 @@ class ReferenceJobs:
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
-        self._executor: ProcessPoolExecutor | None = None
+        self._executor: Executor | None = None
         self._jobs: dict[str, Future] = {}
 
     def status(self, request: ReferenceRequest) -> dict:
-        """The reference's state, starting its job when it is neither cached nor under way."""
+        """The reference's state, starting its job when it is neither cached nor under way.
+        Raises Busy instead when MAX_PENDING other jobs are."""
         scene = SCENE_FILE.read_bytes()  # read each time: an edited scene is another key
         key = request.key(scene)
         directory = cache_dir()
@@ -134,12 +238,15 @@ class ReferenceJobs:
                 job = None
             record = _read_json(_record_path(directory, key))
             if isinstance(record, dict) and image_path(directory, key).is_file():
+                mark_used(directory, key)
                 return {**answer, "status": "done", "progress": 1.0, "image": f"/api/ssao/reference/{key}.png",
                         "seconds": record["seconds"]}
             if job is None:
+                if sum(not pending.done() for pending in self._jobs.values()) >= MAX_PENDING:
+                    raise Busy(BUSY_RETRY_SECONDS)
                 _progress_path(directory, key).unlink(missing_ok=True)  # left by a worker that died
                 try:
-                    self._jobs[key] = self._submit(directory, key, scene, request)
+                    self._jobs[key] = self._submit(directory, key, scene, request, cache_limit())
                 except (OSError, RuntimeError) as error:  # no worker process could start
                     return {**answer, "status": "failed", "progress": 0.0, "detail": f"{type(error).__name__}: {error}"}
             progress = _read_json(_progress_path(directory, key))
@@ -147,17 +254,16 @@ class ReferenceJobs:
                 return {**answer, "status": "computing", "progress": float(progress)}
             return {**answer, "status": "queued", "progress": 0.0}
 
-    def _submit(self, directory: Path, key: str, scene: bytes, request: ReferenceRequest) -> Future:
+    def _submit(self, directory: Path, key: str, scene: bytes, request: ReferenceRequest, cache_bytes: int) -> Future:
         try:
-            return self._pool().submit(compute, directory, key, scene, request)
+            return self._pool().submit(compute, directory, key, scene, request, cache_bytes)
         except BrokenProcessPool:  # the worker died (killed, out of memory): start a new one
             self._reset()
-            return self._pool().submit(compute, directory, key, scene, request)
+            return self._pool().submit(compute, directory, key, scene, request, cache_bytes)
 
-    def _pool(self) -> ProcessPoolExecutor:
+    def _pool(self) -> Executor:
         if self._executor is None:
-            # spawn, not fork: the server's threads and event loop must not be copied into the worker.
-            self._executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            self._executor = start_worker()
         return self._executor
 
     def _failure(self, job: Future) -> str | None:

@@ -3,7 +3,10 @@
     POST /api/exercises/<id>/submissions  {"source": "<GLSL>"}
         → 202 {id, status: "queued", position}, once the submission is on disk and enqueued;
           413 over 64 KB of source (or a body over MAX_BODY_BYTES), 422 without a string
-          `source`, 404 for an unknown exercise.
+          `source` (or for a body that is not JSON, however deeply nested), 404 for an unknown
+          exercise; 429 with Retry-After when the client already has REALISMO_MAX_PENDING
+          submissions waiting (a client: the CLIENT_COOKIE the site sets, or the address
+          without one), 503 with Retry-After when the whole queue is full.
     GET /api/submissions/<id> → {id, status: queued|grading|done, position (queued: how many
         are ahead), progress (grading: configurations done / configurations), result and
         images (done: GradeResult.summary() and the URLs of each configuration's PNGs)}.
@@ -29,7 +32,7 @@ from huey.exceptions import TaskException
 
 from server.exercises import Exercise
 from server.grading.grade import MAX_SOURCE_BYTES
-from server.grading.queue import IMAGE_KINDS, GradingQueue
+from server.grading.queue import IMAGE_KINDS, GradingQueue, QueueFull
 from server.i18n import both_languages
 
 # The JSON of a 64 KB source is larger than the source (escapes), never this large.
@@ -38,6 +41,9 @@ SUBMISSION_ID = re.compile(r"[0-9a-f]{32}")
 INDEX = re.compile(r"0|[1-9][0-9]{0,2}")
 REFERENCE_WAIT = 60.0  # seconds a page waits for a busy grader to render a reference
 REFERENCE_POLL = 0.1
+# Set by the site on the first visit (server/app.py): a lab's students share one address.
+CLIENT_COOKIE = "realismo_client"
+CLIENT_ID = re.compile(r"[0-9a-f]{32}")
 
 
 def _too_large(what: str) -> HTTPException:
@@ -67,7 +73,7 @@ async def _body(request: Request) -> bytes:
 def _source(body: bytes) -> str:
     try:
         data = json.loads(body)
-    except ValueError:
+    except (ValueError, RecursionError):  # RecursionError: thousands of nested brackets
         raise _invalid('the body must be JSON: {"source": "<GLSL>"}') from None
     source = data.get("source") if isinstance(data, dict) else None
     if not isinstance(source, str):
@@ -79,6 +85,23 @@ def _source(body: bytes) -> str:
     if size > MAX_SOURCE_BYTES:
         raise _too_large(f"the source has {size} bytes")
     return source
+
+
+def client_of(request: Request) -> str:
+    """Who a submission counts against: the site's cookie, or the address when there is none."""
+    cookie = request.cookies.get(CLIENT_COOKIE, "")
+    if CLIENT_ID.fullmatch(cookie):
+        return f"client:{cookie}"
+    return f"address:{request.client.host if request.client else 'unknown'}"
+
+
+def _refused(full: QueueFull) -> HTTPException:
+    """429 for one client's limit, 503 for the whole queue's, each with Retry-After and a message
+    in both languages that the page shows."""
+    key, status = ("grading.busy-client", 429) if full.reason == "client" else ("grading.busy-queue", 503)
+    texts = both_languages(key).values()
+    detail = " / ".join(text.format(pending=full.pending, seconds=full.retry_after) for text in texts)
+    return HTTPException(status_code=status, detail=detail, headers={"Retry-After": str(full.retry_after)})
 
 
 def _exercise(exercises: dict[str, Exercise], exercise_id: str) -> Exercise:
@@ -118,7 +141,10 @@ def create_router(exercises: dict[str, Exercise], graders: int = 0, site_url: st
     async def submit(request: Request, exercise_id: str) -> JSONResponse:
         exercise = _exercise(exercises, exercise_id)
         source = _source(await _body(request))
-        answer = await asyncio.to_thread(queue.submit, exercise, source)
+        try:
+            answer = await asyncio.to_thread(queue.submit, exercise, source, client_of(request))
+        except QueueFull as full:
+            raise _refused(full) from None
         return JSONResponse(answer, status_code=202, headers={"Cache-Control": "no-store"})
 
     @router.get("/api/submissions/{submission_id}")

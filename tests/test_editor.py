@@ -28,17 +28,25 @@ CREATE = """async (shader) => {
     });
 }"""
 
-# The colour of each whole word of the document as drawn (its text node's element).
-WORD_COLOURS = """() => {
+# The colour of each whole word of the document as drawn (its text node's element), or null
+# while any of `marked` is still bare text in its line: CodeMirror parses and highlights in
+# slices after the editor is created, later still on a busy machine.
+WORD_COLOURS = """(marked) => {
     const colours = {};
+    const highlighted = new Set();
     const walker = document.createTreeWalker(document.querySelector(".cm-content"), NodeFilter.SHOW_TEXT);
     while (walker.nextNode()) {
+        const element = walker.currentNode.parentElement;
         for (const word of walker.currentNode.textContent.match(/\\w+/g) ?? []) {
-            colours[word] ??= getComputedStyle(walker.currentNode.parentElement).color;
+            if (word in colours) continue;
+            colours[word] = getComputedStyle(element).color;
+            if (!element.classList.contains("cm-line")) highlighted.add(word);
         }
     }
-    return colours;
+    return marked.every((word) => highlighted.has(word)) ? colours : null;
 }"""
+HIGHLIGHTED = ("float", "vec3", "vec4", "uniform", "precision", "void", "main")
+HIGHLIGHT_TIMEOUT_MS = 30_000
 
 LINE_MARKS = """(line) => ({
     range: document.querySelectorAll(".cm-content .cm-line")[line - 1].querySelector(".cm-lintRange-error") !== null,
@@ -64,9 +72,9 @@ def test_editing_marks_and_names(page):
     content = page.locator(".cm-content")
     assert content.get_attribute("aria-label") == "Shader de fragmentos"
 
-    colours = page.evaluate(WORD_COLOURS)
+    colours = page.wait_for_function(WORD_COLOURS, arg=list(HIGHLIGHTED), timeout=HIGHLIGHT_TIMEOUT_MS).json_value()
     plain = colours["shade"]  # a use of a variable: no highlighting
-    for word in ("float", "vec3", "vec4", "uniform", "precision", "void", "main"):
+    for word in HIGHLIGHTED:
         assert colours[word] != plain, word
     assert colours["vec3"] == colours["float"] and colours["uniform"] == colours["precision"]
 

@@ -1,10 +1,13 @@
-"""The grader's core: the lesson page renders the student's shader in headless Chromium,
-FLIP compares it with the solution's render, and the score follows the calibration."""
+"""The grader's core: the lesson's warm page renders the student's shader in headless
+Chromium, FLIP compares it with the solution's render, the score follows the calibration,
+and only the student's shader is timed, against the solution on the same browser."""
 
 from __future__ import annotations
 
 import json
 import socket
+import time
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -12,8 +15,8 @@ import pytest
 from server.exercises import load_exercises
 from server.grading import grade as grading
 from server.grading.check import answers, expected
-from server.grading.grade import MAX_SOURCE_BYTES, config_score, grade, reference_image, reference_path
-from server.grading.renderer import LOADED_SNAPSHOT, Renderer, config_query, route_request
+from server.grading.grade import MAX_SOURCE_BYTES, Overloaded, config_score, grade, reference_image, reference_path
+from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
 from server.png import decode_png
 
 EXERCISES = load_exercises()
@@ -62,14 +65,95 @@ def test_a_shader_that_does_not_compile_scores_zero_with_its_log(renderer):
 
 
 def test_an_endless_loop_times_out_and_the_browser_is_replaced(renderer):
-    limit = 3.0
     launches = renderer.launches
     # The watchdog ends the render at the limit: without it, grade() would never return.
-    result = grade(renderer, FIRST, ENDLESS, timeout=limit)
+    # The canary (the solution on the new browser) is fast, so the timeout is the shader's.
+    result = grade(renderer, FIRST, ENDLESS)
     assert (result.status, result.score, result.passed) == ("timeout", 0, False)
     assert "Tiempo agotado" in result.log and "Timed out" in result.log
     assert renderer.launches == launches + 1
     assert grade(renderer, FIRST, FIRST.solution_source()).score == 100
+
+
+def test_grading_a_then_b_then_a_gives_a_the_same_images(renderer):
+    """The warm page is reset by every swap: the override map, the parameters, the size."""
+    other = EXERCISES["shadow-lookup"]  # another lesson's page in between, and another source on this one
+    first = grade(renderer, FIRST, FIRST.solution_source())
+    wrong = grade(renderer, FIRST, FIRST.wrong[0].read_text())
+    grade(renderer, other, other.solution_source())
+    again = grade(renderer, FIRST, FIRST.solution_source())
+    assert wrong.score < FIRST.pass_mark and first.score == again.score == 100
+    assert [config.image for config in first.configs] == [config.image for config in again.configs]
+    assert [config.image for config in wrong.configs] != [config.image for config in first.configs]
+
+
+def test_a_slow_page_load_is_not_the_students_time(server_url, playwright, monkeypatch):
+    """The page's load (here every file of it answered late, as on a busy machine) and the
+    browser's start are not timed: the solution still scores 100. Before the limit covered
+    the swap only, a load slower than the 8 s limit made the solution itself time out, and
+    the queue's retries counted each time as an attempt (four started, then «error»)."""
+    delay = TIME_LIMIT_FLOOR / 10  # some 30 files in chains of imports: a load far longer than the floor
+    slow = Renderer(server_url, playwright=playwright)
+    answer = slow._fulfil_from_cache
+    monkeypatch.setattr(slow, "_fulfil_from_cache", lambda route: (time.sleep(delay), answer(route)))
+    try:
+        start = time.perf_counter()
+        slow.page(FIRST)
+        assert time.perf_counter() - start > TIME_LIMIT_FLOOR  # what is being shown: a load beyond the limit
+        result = grade(slow, FIRST, FIRST.solution_source())
+        assert (result.status, result.score) == ("graded", 100)
+        assert slow.launches == 1
+    finally:
+        slow.close()
+
+
+@dataclass
+class TimedRenderer:
+    """A renderer whose times are set by the test: `student` for the student's source,
+    `solution` for the solution's (the calibration and the canary); a render longer than
+    its limit times out, as the watchdog would make it."""
+
+    student: float
+    solution: float
+    calibrated: float  # the solution's time when the limit was set
+    calibrations: int = 0
+    browser_version = "timed"
+
+    def time_limit(self, exercise, floor=TIME_LIMIT_FLOOR):
+        return max(floor, TIME_LIMIT_FACTOR * self.calibrated)
+
+    def calibrate(self, exercise):
+        self.calibrations += 1
+        return self.solution
+
+    def render(self, exercise, source, config, limit):
+        seconds = self.solution if source == exercise.solution_source() else self.student
+        if seconds > limit:
+            return Render(image=None, log=None, timed_out=True, seconds=limit)
+        image = np.zeros((exercise.size[1], exercise.size[0], 4), np.uint8)
+        return Render(image=image, log=None, timed_out=False, seconds=seconds)
+
+
+@pytest.mark.parametrize(
+    ("solution_now", "outcome"),
+    [(0.1, "timeout"), (TIME_LIMIT_FLOOR / TIME_LIMIT_FACTOR, "timeout"), (TIME_LIMIT_FLOOR / 4, "overloaded"),
+     (TIME_LIMIT_FLOOR, "overloaded")],
+)
+def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkeypatch, solution_now, outcome):
+    """Calibrated when the machine was quiet (the solution in 0.1 s: the floor's limit), the
+    student's shader runs out of time. The canary, the solution again, decides: as fast as
+    the limit assumed, the timeout is recorded; much slower, the machine is to blame."""
+    monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
+    renderer = TimedRenderer(student=100.0, solution=solution_now, calibrated=0.1)
+    black = grading.encode_png(np.zeros((FIRST.size[1], FIRST.size[0], 4), np.uint8))
+    monkeypatch.setattr(grading, "reference_images", lambda renderer, exercise: [black] * len(exercise.configs))
+    if outcome == "overloaded":
+        with pytest.raises(Overloaded):
+            grade(renderer, FIRST, "// the student's")
+    else:
+        result = grade(renderer, FIRST, "// the student's")
+        assert (result.status, result.score) == ("timeout", 0)
+    assert renderer.calibrations == 1
 
 
 def test_source_over_64_kb_is_refused_unrendered():
@@ -84,7 +168,7 @@ def test_source_over_64_kb_is_refused_unrendered():
         ("http://127.0.0.1:5000/demos/transparency?alpha=0.5", "GET", "allow"),
         ("http://127.0.0.1:5000/static/js/core/demo.js", "GET", "allow"),
         ("http://127.0.0.1:5000/vendor/gl-matrix/index.js", "GET", "allow"),
-        ("http://127.0.0.1:5000/static/shaders/phong.frag", "GET", "source"),
+        ("http://127.0.0.1:5000/static/shaders/phong.frag", "GET", "allow"),
         ("http://127.0.0.1:5000/static/shaders/phong.frag", "POST", "refuse"),
         ("http://127.0.0.1:5000/demos/mirrors", "GET", "refuse"),
         ("http://127.0.0.1:5000/api/demos", "GET", "refuse"),
@@ -98,20 +182,20 @@ def test_source_over_64_kb_is_refused_unrendered():
     ],
 )
 def test_route_policy(url, method, verdict):
-    assert route_request(url, method, "http://127.0.0.1:5000", "transparency", "shaders/phong.frag") == verdict
+    assert route_request(url, method, "http://127.0.0.1:5000", "transparency") == verdict
 
 
 def test_the_grader_page_refuses_outside_requests(renderer, server_url):
     """In a real grader page, with its real routes: whatever script ran there (none of
-    the student's can) reaches only the lesson's files, and gets the student's shader.
-    Each refused address is one the page could reach without the routes: the site's own
-    server under another name, its API, another page, a listening socket."""
+    the student's can) reaches only the lesson's files. Each refused address is one the
+    page could reach without the routes: the site's own server under another name, its
+    API, another page, a listening socket."""
     source = FIRST.starter_source() + "\n// the student's\n"
     other_name = server_url.replace("127.0.0.1", "localhost")
-    page = renderer.open_page(FIRST, source, config_query(FIRST.configs[0], FIRST.size))
+    assert renderer.render(FIRST, source, FIRST.configs[0], TIME_LIMIT_FLOOR).image is not None
+    page = renderer.page(FIRST)
     with socket.create_server(("127.0.0.1", 0)) as listener:
         try:
-            assert "shot" in page.wait_for_function(LOADED_SNAPSHOT).json_value()
             # no-cors: without the routes, another origin's answer would arrive (opaque), not fail
             reached = page.evaluate(
                 """async (urls) => {
@@ -134,9 +218,8 @@ def test_the_grader_page_refuses_outside_requests(renderer, server_url):
             with pytest.raises(TimeoutError):
                 listener.accept()  # the WebSocket never reached the socket
             assert closed
-            assert page.evaluate(f"() => fetch('/static/{FIRST.shader}').then((answer) => answer.text())") == source
         finally:
-            page.close()
+            page.close()  # the renderer opens another for the next test
 
 
 def test_references_are_cached_on_disk(renderer, tmp_path, monkeypatch):

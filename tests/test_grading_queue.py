@@ -1,5 +1,6 @@
-"""The submission API and the grading queue: refusals, a real grading end to end, 20 at once
-while the server keeps answering, and a SIGKILL that loses nothing and grades nothing twice.
+"""The submission API and the grading queue: refusals and limits, a real grading end to end,
+20 at once while the server keeps answering, a busy machine that defers instead of failing,
+and a SIGKILL that loses nothing and grades nothing twice.
 
 The end-to-end tests run `python -m server` as a subprocess with its own REALISMO_DATA: the
 server, its embedded Huey consumer and its graders' Chromium, exactly as deployed (and, after
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import signal
 import time
+from datetime import datetime, timezone
 from concurrent.futures import ThreadPoolExecutor
 from typing import Iterator
 
@@ -19,8 +21,10 @@ from fastapi.testclient import TestClient
 
 from server.app import create_app
 from server.exercises import load_exercises
-from server.grading.grade import MAX_SOURCE_BYTES
+from server.grading import queue as grading_queue
+from server.grading.grade import MAX_SOURCE_BYTES, GradeResult, Overloaded
 from server.grading.queue import QUEUE_VARIABLE, GradingQueue
+from server.submissions import CLIENT_COOKIE
 from server.png import decode_png
 from server.reference_jobs import DATA_VARIABLE
 from tests.test_grading import ENDLESS
@@ -60,7 +64,9 @@ def test_sources_over_64_kb_are_refused(client, tmp_path):
 @pytest.mark.parametrize(
     "body",
     [b"", b"{", b"[]", b'"void main() {}"', b"{}", b'{"source": null}', b'{"source": 12}',
-     b'{"source": ["x"]}', b'{"code": "void main() {}"}', b'{"source": "\\ud800"}'],
+     b'{"source": ["x"]}', b'{"code": "void main() {}"}', b'{"source": "\\ud800"}',
+     b"[" * 100_000, b'{"source": ' + b"[" * 100_000 + b"]" * 100_000 + b"}"],
+    ids=lambda body: body[:24].decode(errors="replace"),
 )
 def test_malformed_submissions_are_422(client, body):
     response = client.post(SUBMIT, content=body, headers={"content-type": "application/json"})
@@ -90,6 +96,99 @@ def test_unknown_exercises_submissions_and_images_are_404(client):
         "/api/exercises/no-such-exercise/reference/0.png",
     ]:
         assert client.get(path).status_code == 404, path
+
+
+def as_student(client: TestClient, cookie: str) -> None:
+    """The client's cookie replaced (set alone, it would sit beside the site's under another domain)."""
+    client.cookies.clear()
+    client.cookies.set(CLIENT_COOKIE, cookie)
+
+
+def test_a_client_has_at_most_max_pending_and_is_told_when_to_retry(client, monkeypatch):
+    """Three by default per cookie; the next is a 429 with Retry-After and a message in both
+    languages. Another cookie (another student in the same lab, same address) is not affected."""
+    monkeypatch.delenv("REALISMO_MAX_PENDING", raising=False)
+    page = client.get("/exercises/")
+    cookie = page.cookies.get(CLIENT_COOKIE)
+    assert cookie and len(cookie) == 32, "the site sets its client cookie on the first visit"
+    for _ in range(3):
+        assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
+    refused = client.post(SUBMIT, json={"source": "void main() {}"})
+    assert refused.status_code == 429
+    assert int(refused.headers["retry-after"]) > 0
+    detail = refused.json()["detail"]
+    assert detail.startswith("Ya tienes 3 entregas esperando nota") and "You already have 3" in detail
+    as_student(client, "b" * 32)
+    assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
+
+
+def test_without_a_cookie_the_address_has_a_higher_cap(client, monkeypatch):
+    monkeypatch.setenv("REALISMO_MAX_PENDING_ADDRESS", "5")
+    client.cookies.clear()
+    for _ in range(5):
+        assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
+    assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 429
+    # A malformed cookie is no cookie: it counts against the address.
+    as_student(client, "not-an-id")
+    assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 429
+
+
+def test_a_full_queue_answers_503_and_keeps_nothing(client, tmp_path, monkeypatch):
+    monkeypatch.setenv("REALISMO_MAX_QUEUE", "4")
+    for student in range(4):
+        as_student(client, f"{student:032x}")
+        assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
+    as_student(client, "f" * 32)
+    refused = client.post(SUBMIT, json={"source": "void main() {}"})
+    assert refused.status_code == 503 and int(refused.headers["retry-after"]) > 0
+    assert "no se ha perdido nada" in refused.json()["detail"] and "nothing was lost" in refused.json()["detail"]
+    assert len(list((tmp_path / "submissions").glob("*.json"))) == 4
+
+
+def test_the_status_never_reads_hueys_pending_list(tmp_path, monkeypatch):
+    """The position comes from two counters: its cost does not grow with the queue (the
+    benchmark, tools/bench_grading.py, measures it at 10, 100 and 1000 pending)."""
+    queue = GradingQueue(EXERCISES, data=tmp_path, url="")
+    ids = [queue.submit(EXERCISE, f"// {i}", client=f"client:{i:032x}")["id"] for i in range(6)]
+    monkeypatch.setattr(queue.huey, "pending", lambda *args: pytest.fail("read the pending list"))
+    assert [queue.status(sid)["position"] for sid in ids] == [0, 1, 2, 3, 4, 5]
+    queue.storage.incr("started", 2)  # two taken by graders (in queue order)
+    assert [queue.status(sid)["position"] for sid in ids[2:]] == [0, 1, 2, 3]
+
+
+class _QuietRenderer:
+    """Stands for a grader's browser in the queue's own thread: grade() is replaced here."""
+
+
+def test_an_overloaded_machine_defers_the_submission_without_spending_an_attempt(tmp_path, monkeypatch):
+    """grade() raising Overloaded (its canary was slow too) puts the submission back in the
+    queue, scheduled after a backoff, with its attempt given back; graded later, it gets its
+    real grade, and only one attempt is counted."""
+    queue = GradingQueue(EXERCISES, data=tmp_path, url="")
+    queue._local.renderer = _QuietRenderer()
+    submission = queue.submit(EXERCISE, EXERCISE.solution_source())["id"]
+    outcomes = [Overloaded("the solution took 1.0 s against a limit of 3.0 s"),
+                GradeResult(status="graded", score=100, passed=True, log=None, configs=[])]
+
+    def fake_grade(renderer, exercise, source):
+        outcome = outcomes.pop(0)
+        if isinstance(outcome, Exception):
+            raise outcome
+        return outcome
+
+    monkeypatch.setattr(grading_queue, "grade", fake_grade)
+    queue._grade_submission(submission, EXERCISE.id, EXERCISE.solution_source())
+    assert (queue.attempts(submission), queue.deferrals(submission)) == (0, 1)
+    # Beside the task that submit() enqueued (run by hand here), the deferred one, with an eta:
+    # Huey's consumer moves it to its schedule.
+    [deferred] = [task for task in queue.huey.pending() if task.eta is not None]
+    assert deferred.id == submission and deferred.eta > datetime.now(timezone.utc).replace(tzinfo=None)
+    assert queue.status(submission)["status"] == "queued"
+    assert queue.sweep() == 0  # scheduled: not enqueued a second time
+    queue._grade_submission(submission, EXERCISE.id, EXERCISE.solution_source())
+    assert (queue.attempts(submission), queue.deferrals(submission)) == (1, 1)
+    answer = queue.status(submission)
+    assert answer["status"] == "done" and answer["result"]["score"] == 100
 
 
 def submit(url: str, source: str) -> dict:
@@ -158,17 +257,12 @@ def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:
         acknowledged = list(pool.map(lambda source: submit(url, source), sources))
     ids = [answer["id"] for answer in acknowledged]
     assert len(set(ids)) == 20
-    # While the graders work (one of them hung by the endless loop), another request is
-    # answered in under a second, every time.
-    slowest = 0.0
-    for _ in range(10):
-        start = time.perf_counter()
+    # While the graders work (one of them hung by the endless loop), other requests are
+    # answered (how fast is the benchmark's business: tools/bench_grading.py).
+    for _ in range(5):
         assert httpx2.get(f"{url}/api/demos", timeout=10).status_code == 200
-        slowest = max(slowest, time.perf_counter() - start)
-        time.sleep(0.2)
     states = httpx2.get(f"{url}/api/submissions/{ids[-1]}", timeout=10).json()
-    assert states["status"] in ("queued", "grading")  # the measurement above was made during the grading
-    assert slowest < 1.0
+    assert states["status"] in ("queued", "grading")  # the requests above were made during the grading
     done = wait_until_done(url, ids)
     endless, does_not_compile = (done[submission]["result"] for submission in ids[:2])
     assert (endless["status"], endless["score"], endless["passed"]) == ("timeout", 0, False)

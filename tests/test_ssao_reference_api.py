@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import time
+from concurrent.futures import Executor, Future
 
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ import server.reference_jobs as reference_jobs
 from server.ambient_occlusion import DEFAULT_CAMERA, RAYS, load_scene, orbit_camera, primary_hits
 from server.app import create_app
 from server.png import decode_png
+from server.reference_jobs import ReferenceRequest
 
 WIDTH, HEIGHT = 64, 48
 # The spawned worker imports numpy first: allow for a slow, busy machine.
@@ -143,3 +146,87 @@ def test_a_failing_job_is_reported_with_its_reason(client, tmp_path, monkeypatch
         time.sleep(0.1)
     assert "teapot" in body["detail"]
     assert client.get("/api/ssao/reference", params=GOOD).json()["status"] in ("queued", "computing")  # tried again
+
+
+class HeldWorker(Executor):
+    """In place of the worker process: takes the jobs and leaves them pending until the
+    test finishes one, so that how many are pending does not depend on how fast they run."""
+
+    def __init__(self) -> None:
+        self.jobs: list[Future] = []
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        job = Future()
+        self.jobs.append(job)
+        return job
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        for job in self.jobs:
+            job.cancel()
+
+
+def with_radius(radius: float) -> dict:
+    return {**GOOD, "width": 16, "height": 16, "radius": radius}
+
+
+def test_at_most_eight_references_pending_then_503_with_retry_after(tmp_path, monkeypatch):
+    monkeypatch.setenv(reference_jobs.DATA_VARIABLE, str(tmp_path))
+    worker = HeldWorker()
+    monkeypatch.setattr(reference_jobs, "start_worker", lambda: worker)
+    # One reference already in the cache, computed here for real.
+    cached = with_radius(2.0)
+    request = ReferenceRequest.rounded(list(VIEW), list(PROJECTION), 16, 16, 2.0)
+    key = request.key(reference_jobs.SCENE_FILE.read_bytes())
+    reference_jobs.compute(reference_jobs.cache_dir(), key, reference_jobs.SCENE_FILE.read_bytes(), request, 1 << 30)
+    with TestClient(create_app()) as client:
+        pending = [with_radius(0.1 * (index + 1)) for index in range(reference_jobs.MAX_PENDING)]
+        for params in pending:
+            assert client.get("/api/ssao/reference", params=params).status_code == 202
+        assert len(worker.jobs) == reference_jobs.MAX_PENDING
+
+        refused = client.get("/api/ssao/reference", params=with_radius(1.5))
+        assert refused.status_code == 503
+        assert int(refused.headers["retry-after"]) > 0
+        spanish, english = refused.json()["detail"].split(" / ")
+        assert "referencias pendientes" in spanish and "references pending" in english
+        assert len(worker.jobs) == reference_jobs.MAX_PENDING  # refused, not queued
+
+        # A pending key joins its job, a cached one is served: neither is a new job.
+        again = client.get("/api/ssao/reference", params=pending[3])
+        assert again.status_code == 202 and again.json()["status"] == "queued"
+        served = client.get("/api/ssao/reference", params=cached)
+        assert served.status_code == 200 and served.json()["key"] == key
+
+        worker.jobs[0].set_result(None)  # one ends: there is room for the refused one
+        assert client.get("/api/ssao/reference", params=with_radius(1.5)).status_code == 202
+
+
+def entry_keys(directory) -> set[str]:
+    return {path.name.split(".")[0] for path in directory.iterdir()}
+
+
+def test_the_cache_keeps_the_most_recently_used_entries_under_its_limit(client, tmp_path, monkeypatch):
+    cache = tmp_path / "ssao-reference"
+    first, second, third, fourth = (wait_until_done(client, with_radius(radius))["key"]
+                                    for radius in (0.2, 0.3, 0.4, 0.6))
+    assert entry_keys(cache) == {first, second, third, fourth}  # under the default 200 MB
+    # Another server's worker writing an entry (its progress file), the oldest of all.
+    writing = "e" * 64
+    for name in (f"{writing}.progress", f"{writing}.png"):
+        (cache / name).write_bytes(b"0" * 100)
+        os.utime(cache / name, (0, 0))
+    entry = max(sum(path.stat().st_size for path in cache.glob(f"{key}.*")) for key in (first, second, third, fourth))
+
+    # Room for about three entries: the next job evicts the two least recently used, and the
+    # first one was used again (found in the cache, then its image served) after the second.
+    assert client.get("/api/ssao/reference", params=with_radius(0.2)).status_code == 200
+    assert client.get(f"/api/ssao/reference/{first}.png").status_code == 200
+    monkeypatch.setenv(reference_jobs.CACHE_VARIABLE, str((3.5 * entry + 200) / 2**20))
+    fifth = wait_until_done(client, with_radius(0.7))["key"]
+    assert entry_keys(cache) == {first, fourth, fifth, writing}
+
+    # A limit below one entry keeps only the entry just computed (and the one being written).
+    monkeypatch.setenv(reference_jobs.CACHE_VARIABLE, "0")
+    sixth = wait_until_done(client, with_radius(0.8))["key"]
+    assert entry_keys(cache) == {sixth, writing}
+    assert client.get("/api/ssao/reference", params=with_radius(0.2)).status_code == 202  # evicted: computed again

@@ -32,9 +32,11 @@ the rounding (0.0013), two thirds of the subtlest mistake.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,7 +48,7 @@ import flip_evaluator  # noqa: E402  (after OMP_NUM_THREADS, which OpenMP reads 
 import numpy as np
 
 from server.exercises import Exercise
-from server.grading.renderer import RENDER_TIMEOUT, Renderer, site_digest
+from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Renderer, site_digest
 from server.i18n import both_languages
 from server.png import decode_png, encode_png
 from server.reference_jobs import data_dir, write_atomically
@@ -54,6 +56,14 @@ from server.reference_jobs import data_dir, write_atomically
 F_EQUAL = 0.0015
 F_WRONG = 0.008
 MAX_SOURCE_BYTES = 65536
+# A timeout is the student's only if the solution, rendered again on the fresh browser,
+# would not have been given a limit this much longer than the one the student had:
+# otherwise the machine is what got slower (one render's own noise is well under 1.5×).
+CANARY_TOLERANCE = 1.5
+
+
+class Overloaded(Exception):
+    """The machine, not the shader, was slow: the submission is to be graded again later."""
 
 
 @dataclass
@@ -89,11 +99,25 @@ def _rgb_unit(image: np.ndarray) -> np.ndarray:
     return image[..., :3].astype(np.float32) / 255
 
 
-def compare(reference: np.ndarray, test: np.ndarray) -> tuple[float, np.ndarray]:
-    """Mean FLIP of two RGBA images and its error map (magma colours) as an opaque RGBA image."""
-    error_map, mean, _ = flip_evaluator.evaluate(_rgb_unit(reference), _rgb_unit(test), "LDR")
+def _heat(error_map: np.ndarray) -> np.ndarray:
     heat = np.round(np.clip(error_map, 0, 1) * 255).astype(np.uint8)
-    return float(mean), np.dstack([heat, np.full(heat.shape[:2], 255, np.uint8)])
+    return np.dstack([heat, np.full(heat.shape[:2], 255, np.uint8)])
+
+
+@functools.cache
+def _no_error_colour() -> np.ndarray:
+    """The error map's colour where two images agree: FLIP's own answer for two equal images."""
+    flat = np.zeros((8, 8, 3), np.float32)
+    return _heat(flip_evaluator.evaluate(flat, flat, "LDR")[0])[0, 0]
+
+
+def compare(reference: np.ndarray, test: np.ndarray) -> tuple[float, np.ndarray]:
+    """Mean FLIP of two RGBA images and its error map (magma colours) as an opaque RGBA image.
+    Equal pixels are FLIP 0 everywhere, which FLIP itself would take 60 ms to say at 256×192."""
+    if np.array_equal(reference[..., :3], test[..., :3]):
+        return 0.0, np.broadcast_to(_no_error_colour(), reference.shape).copy()
+    error_map, mean, _ = flip_evaluator.evaluate(_rgb_unit(reference), _rgb_unit(test), "LDR")
+    return float(mean), _heat(error_map)
 
 
 def _failed(status: str, log: str | None) -> GradeResult:
@@ -105,22 +129,34 @@ def _message(key: str, **values: object) -> str:
     return " / ".join(text.format(**values) for text in both_languages(key).values())
 
 
-def grade(renderer: Renderer, exercise: Exercise, source: str, timeout: float = RENDER_TIMEOUT) -> GradeResult:
+def grade(renderer: Renderer, exercise: Exercise, source: str, floor: float = TIME_LIMIT_FLOOR) -> GradeResult:
+    """Raises Overloaded when the student's shader ran out of time only because the machine
+    is busy: the canary, the solution rendered again on the new browser, was slow too."""
     if len(source.encode("utf-8")) > MAX_SOURCE_BYTES:
         return _failed("too-large", _message("grading.too-large", limit=MAX_SOURCE_BYTES // 1024))
-    references = [reference_image(renderer, exercise, index) for index in range(len(exercise.configs))]
-    configs = []
-    for config, reference in zip(exercise.configs, references):
-        render = renderer.render(exercise, source, config, timeout)
-        if render.timed_out:
-            return _failed("timeout", _message("grading.timeout", seconds=f"{timeout:g}"))
-        if render.image is None:
-            return _failed("compile-error", render.log)
-        flip, heatmap = compare(decode_png(reference), render.image)
-        configs.append(ConfigResult(dict(config), flip, config_score(flip), encode_png(render.image), reference,
-                                    encode_png(heatmap)))
+    references = reference_images(renderer, exercise)
+    limit = renderer.time_limit(exercise, floor)
+    # Each configuration is compared in another thread while the browser draws the next one.
+    with ThreadPoolExecutor(max_workers=1) as comparing:
+        scored = []
+        for config, reference in zip(exercise.configs, references):
+            render = renderer.render(exercise, source, config, limit)
+            if render.timed_out:
+                canary = renderer.calibrate(exercise)
+                if TIME_LIMIT_FACTOR * canary > CANARY_TOLERANCE * limit:
+                    raise Overloaded(f"the solution took {canary:.2f} s against a limit of {limit:.2f} s")
+                return _failed("timeout", _message("grading.timeout", seconds=f"{limit:.1f}"))
+            if render.image is None:
+                return _failed("compile-error", render.log)
+            scored.append(comparing.submit(_scored, config, reference, render.image))
+        configs = [future.result() for future in scored]
     score = round(min(config.score for config in configs))
     return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
+
+
+def _scored(config: dict, reference: bytes, image: np.ndarray) -> ConfigResult:
+    flip, heatmap = compare(decode_png(reference), image)
+    return ConfigResult(dict(config), flip, config_score(flip), encode_png(image), reference, encode_png(heatmap))
 
 
 def reference_key(exercise: Exercise, browser_version: str) -> str:
@@ -136,12 +172,17 @@ def reference_path(exercise: Exercise, key: str, index: int) -> Path:
     return data_dir() / "exercise-references" / exercise.id / f"{key}-{index}.png"
 
 
-def reference_image(renderer: Renderer, exercise: Exercise, index: int) -> bytes:
+def reference_images(renderer: Renderer, exercise: Exercise) -> list[bytes]:
+    key = reference_key(exercise, renderer.browser_version)
+    return [reference_image(renderer, exercise, index, key) for index in range(len(exercise.configs))]
+
+
+def reference_image(renderer: Renderer, exercise: Exercise, index: int, key: str | None = None) -> bytes:
     """The PNG of the solution in configuration `index`, cached on disk (REALISMO_DATA)."""
-    path = reference_path(exercise, reference_key(exercise, renderer.browser_version), index)
+    path = reference_path(exercise, key or reference_key(exercise, renderer.browser_version), index)
     if path.is_file():
         return path.read_bytes()
-    render = renderer.render(exercise, exercise.solution_source(), exercise.configs[index])
+    render = renderer.render(exercise, exercise.solution_source(), exercise.configs[index], SOLUTION_TIMEOUT)
     if render.image is None:
         problem = "timed out" if render.timed_out else render.log
         raise RuntimeError(f"the solution of {exercise.id} does not render in configuration {index + 1}: {problem}")

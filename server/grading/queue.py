@@ -24,7 +24,17 @@ Exactly once, nothing lost:
   of this host whose process is gone is dead at once, another host's when it expires),
   or that was written but never enqueued;
 - `attempts:<id>` counts gradings started; after MAX_ATTEMPTS failures (a grader that
-  crashes on it) the submission gets an «error» result instead of looping forever.
+  crashes on it) the submission gets an «error» result instead of looping forever. A
+  grading that ran out of time because the machine was busy (grade.Overloaded: the
+  canary was slow too) gives its attempt back and is scheduled again after a backoff.
+
+Bounded, and cheap to ask about:
+- a client (a cookie's id, or an address without one) has at most REALISMO_MAX_PENDING
+  submissions queued or grading (REALISMO_MAX_PENDING_ADDRESS for an address), and the
+  whole queue at most REALISMO_MAX_QUEUE: past either, `submit` raises QueueFull;
+- the queue position is kept in two counters, `sequence` (the submissions acknowledged)
+  and `started` (those a grader has begun), so a status costs the same with one pending
+  task or a thousand: Huey's pending list is never read on the request path.
 """
 
 from __future__ import annotations
@@ -48,7 +58,7 @@ from huey.constants import EmptyData
 from huey.consumer import Consumer
 
 from server.exercises import Exercise
-from server.grading.grade import GradeResult, grade, reference_image
+from server.grading.grade import GradeResult, Overloaded, grade, reference_image
 from server.grading.renderer import Render, Renderer
 from server.reference_jobs import data_dir, write_atomically
 
@@ -58,9 +68,13 @@ IMAGE_KINDS = ("image", "reference", "heatmap")
 LEASE_SECONDS = 30.0  # far longer than one render, timeout and browser restart included
 SWEEP_SECONDS = 10.0
 MAX_ATTEMPTS = 3
+MAX_DEFERRALS = 10  # a machine busy for this long is the server's problem: an «error», said as such
+BACKOFF_SECONDS = (2.0, 60.0)  # the first deferral's delay, doubled each time up to the second
+LIMITS = {"REALISMO_MAX_PENDING": 3, "REALISMO_MAX_PENDING_ADDRESS": 30, "REALISMO_MAX_QUEUE": 500}
+RETRY_AFTER_SECONDS = {"client": 5, "queue": 30}
 REFERENCE_PRIORITY = 10  # a page waiting for a reference image goes before the gradings
 # An idle SQLite worker polls the queue; Huey's default backoff would let it sleep up to 10 s.
-POLL_SECONDS = (0.05, 0.25)
+POLL_SECONDS = (0.02, 0.1)
 SHUTDOWN_SECONDS = 10.0  # for the embedded consumer: then a grading under way is dropped, and redone at the next start
 HOST = socket.gethostname()
 logger = logging.getLogger(__name__)
@@ -73,6 +87,23 @@ def create_huey(data: Path, url: str | None) -> Huey:
         return PriorityRedisHuey(QUEUE_NAME, url=url)
     data.mkdir(parents=True, exist_ok=True)
     return SqliteHuey(QUEUE_NAME, filename=str(data / "grading.sqlite3"), strict_fifo=True)
+
+
+def limit(name: str) -> int:
+    """One of LIMITS, read at each use so that a test (or an instructor's restart) can set it."""
+    value = os.environ.get(name, "")
+    return int(value) if value.isdigit() else LIMITS[name]
+
+
+class QueueFull(Exception):
+    """A submission refused before it is written: `reason` is "client" (too many of one
+    client's are pending: 429) or "queue" (the whole queue is full: 503)."""
+
+    def __init__(self, reason: str, pending: int):
+        super().__init__(f"{reason}: {pending} pending")
+        self.reason = reason
+        self.pending = pending
+        self.retry_after = RETRY_AFTER_SECONDS[reason]
 
 
 def _now_iso() -> str:
@@ -127,12 +158,16 @@ class GradingQueue:
     def __init__(self, exercises: dict[str, Exercise], data: Path | None = None, url: str | None = None):
         self.exercises = exercises
         self.data = data or data_dir()
+        # Other students' sources and the solution's images: nobody's business but the server's
+        # (the grader's browser runs as another user, tools/browser.py).
+        self.data.mkdir(parents=True, exist_ok=True)
+        self.data.chmod(0o700)
         self.huey = create_huey(self.data, url if url is not None else os.environ.get(QUEUE_VARIABLE))
         self.storage = self.huey.storage
         self.site_url: str | None = None
         self._local = threading.local()
-        self._open: set[str] = set()  # acknowledged, not yet done: what the sweep looks at
-        self._open_lock = threading.Lock()
+        self._open: dict[str, str] = {}  # acknowledged, not yet done, by id: its client (what the sweep looks at)
+        self._open_lock = threading.RLock()  # collect() takes it too, also from submit()
         self._grade_task = self.huey.task(name="grade_submission", retries=MAX_ATTEMPTS, retry_delay=1)(
             self._grade_submission
         )
@@ -155,22 +190,48 @@ class GradingQueue:
 
     # The server's side.
 
-    def submit(self, exercise: Exercise, source: str) -> dict:
-        """Written to disk, then enqueued: once this returns, the submission cannot be lost."""
-        submission_id = uuid.uuid4().hex
-        record = {"id": submission_id, "exercise": exercise.id, "source": source, "submitted": _now_iso()}
-        write_atomically(self.submission_path(submission_id), json.dumps(record).encode())
-        self._enqueue(submission_id, exercise.id, source)
-        with self._open_lock:  # after the enqueue: the sweep must not enqueue it a second time
-            self._open.add(submission_id)
-        return {"id": submission_id, "status": "queued", "position": self._position(submission_id)}
+    def submit(self, exercise: Exercise, source: str, client: str = "address:local") -> dict:
+        """Written to disk, then enqueued: once this returns, the submission cannot be lost.
+        `client` is "client:<cookie id>" or "address:<ip>"; raises QueueFull past the limits."""
+        with self._open_lock:
+            self._refuse_past_limits(client)
+            submission_id = uuid.uuid4().hex
+            self._open[submission_id] = client  # counted at once: two requests of one client cannot both pass
+        sequence = self.storage.incr("sequence")
+        record = {"id": submission_id, "exercise": exercise.id, "source": source, "submitted": _now_iso(),
+                  "client": client, "sequence": sequence}
+        try:
+            write_atomically(self.submission_path(submission_id), json.dumps(record).encode())
+            self._enqueue(submission_id, exercise.id, source)
+        except BaseException:
+            with self._open_lock:
+                self._open.pop(submission_id, None)
+            raise
+        return {"id": submission_id, "status": "queued", "position": self._position(sequence)}
 
-    def _enqueue(self, submission_id: str, exercise_id: str, source: str) -> None:
-        self.huey.enqueue(self._grade_task.s(submission_id, exercise_id, source, id=submission_id))
+    def _refuse_past_limits(self, client: str) -> None:
+        """Under the lock. A client's finished submissions are collected first, so that a
+        student who does not poll gets their slots back as soon as the grades exist."""
+        if len(self._open) >= limit("REALISMO_MAX_QUEUE"):
+            raise QueueFull("queue", len(self._open))
+        mine = [sid for sid, owner in self._open.items() if owner == client]
+        pending = sum(1 for sid in mine if not self.collect(sid))
+        cap = limit("REALISMO_MAX_PENDING_ADDRESS" if client.startswith("address:") else "REALISMO_MAX_PENDING")
+        if pending >= cap:
+            raise QueueFull("client", pending)
+
+    def _enqueue(self, submission_id: str, exercise_id: str, source: str, delay: float = 0.0) -> None:
+        arguments = (submission_id, exercise_id, source)
+        if delay:
+            self._grade_task.schedule(arguments, delay=delay, id=submission_id)
+        else:
+            self.huey.enqueue(self._grade_task.s(*arguments, id=submission_id))
 
     def status(self, submission_id: str) -> dict | None:
         """None for an id that was never acknowledged."""
-        if not self.submission_path(submission_id).is_file():
+        try:
+            submitted = json.loads(self.submission_path(submission_id).read_bytes())
+        except FileNotFoundError:
             return None
         record = self._result(submission_id)
         if record is not None:
@@ -178,13 +239,14 @@ class GradingQueue:
         lease = self._lease(submission_id)
         if lease is not None and self._alive(lease):
             return {"id": submission_id, "status": "grading", "progress": lease["progress"]}
-        return {"id": submission_id, "status": "queued", "position": self._position(submission_id)}
+        return {"id": submission_id, "status": "queued", "position": self._position(submitted.get("sequence", 0))}
 
-    def _position(self, submission_id: str) -> int:
-        """How many submissions are ahead in the queue (all of them if it is between two queues:
-        dequeued by a grader that has not taken its lease yet, or waiting for the sweep)."""
-        ahead = [task.id for task in self.huey.pending() if task.name == "grade_submission"]
-        return ahead.index(submission_id) if submission_id in ahead else len(ahead)
+    def _position(self, sequence: int) -> int:
+        """How many submissions are ahead in the queue: those acknowledged before this one that no
+        grader has begun (exact while the queue is FIFO; a retried or deferred one may be late)."""
+        ahead = sequence - 1 - self.storage.incr("started", 0)
+        with self._open_lock:
+            return max(0, min(ahead, len(self._open) - 1))
 
     def _result(self, submission_id: str) -> dict | None:
         path = self.result_path(submission_id)
@@ -207,15 +269,17 @@ class GradingQueue:
         self.storage.put_data(f"done:{submission_id}", b"1")
         self.storage.delete_data(f"result:{submission_id}")
         with self._open_lock:
-            self._open.discard(submission_id)
+            self._open.pop(submission_id, None)
         return True
 
     def recover(self) -> int:
         """At start-up: every submission on disk without a result joins the sweep's set; then one sweep."""
         folder = self.data / "submissions"
-        found = {path.stem for path in folder.glob("*.json")} if folder.is_dir() else set()
-        with self._open_lock:
-            self._open |= {sid for sid in found if not self.result_path(sid).is_file()}
+        for path in sorted(folder.glob("*.json")) if folder.is_dir() else []:
+            if not self.result_path(path.stem).is_file():
+                record = json.loads(path.read_bytes())
+                with self._open_lock:
+                    self._open[path.stem] = record.get("client", "address:local")
         return self.sweep()
 
     def sweep(self) -> int:
@@ -313,6 +377,8 @@ class GradingQueue:
         if self._finished(submission_id) or not self._take_lease(submission_id):
             return
         try:
+            if self.storage.put_if_empty(f"started:{submission_id}", b"1"):
+                self.storage.incr("started")  # what the queue positions count: one per submission
             attempt = self.storage.incr(f"attempts:{submission_id}")
             started = time.perf_counter()
             if attempt > MAX_ATTEMPTS:
@@ -326,12 +392,33 @@ class GradingQueue:
             renderer = _ProgressRenderer(self._renderer(), source, len(exercise.configs), report)
             try:
                 result = grade(renderer, exercise, source)
+            except Overloaded as overload:
+                self._defer(submission_id, exercise_id, source, str(overload))
+                return
             except Exception:
                 self._close_renderer()  # whatever broke, the next task starts from a new browser
                 raise  # Huey retries the task
             self._store(submission_id, result, time.perf_counter() - started)
         finally:
             self.storage.delete_data(f"lease:{submission_id}")
+
+    def _defer(self, submission_id: str, exercise_id: str, source: str, reason: str) -> None:
+        """The machine was too busy to judge the shader's time: the attempt is given back and the
+        submission graded again after a backoff (the new browser's calibration gives the next
+        attempt a longer limit if the machine stays slow)."""
+        self.storage.incr(f"attempts:{submission_id}", -1)
+        deferrals = self.storage.incr(f"deferrals:{submission_id}")
+        if deferrals > MAX_DEFERRALS:
+            self._store(submission_id, _failure(f"the grading machine stayed overloaded ({reason})"), 0.0)
+            return
+        first, longest = BACKOFF_SECONDS
+        delay = min(longest, first * 2 ** (deferrals - 1))
+        logger.warning("submission %s deferred by %.0f s (%d): %s", submission_id, delay, deferrals, reason)
+        self._enqueue(submission_id, exercise_id, source, delay)
+
+    def deferrals(self, submission_id: str) -> int:
+        """How many times the submission went back to the queue because the machine was busy."""
+        return self.storage.incr(f"deferrals:{submission_id}", 0)
 
     def _store(self, submission_id: str, result: GradeResult | dict, seconds: float) -> None:
         summary = result.summary() if isinstance(result, GradeResult) else result

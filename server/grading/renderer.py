@@ -1,31 +1,40 @@
 """A student's shader rendered by the lesson's own page, in a warm headless Chromium.
 
-The grader opens `/demos/<lesson>` (the same module the students see, no second copy)
-and answers the page's request for the exercise's shader file with the student's
-source. Only GLSL comes from the student: the page and its JavaScript are the site's,
-and every request the page makes goes through `route_request`, which lets through
-only the lesson page itself, `/static/` and `/vendor/` of the site, and refuses the
-rest (other origins, `/api/`, other pages, WebSockets).
+The grader keeps one page per lesson open (`/demos/<lesson>`, the same module the
+students see, no second copy), loaded once with the lesson's own files. A submission
+is swapped in, not loaded: its source goes into the page's shader-override map
+(web/js/core/program.js), `demo.reload()` compiles the lesson again with it, and one
+`demo.set()` of every parameter (the schema's defaults, then the configuration and
+the grading size) draws the frame that `demo.snapshot()` reads. The page's state is
+reset by that swap: the override map holds this source only, every parameter and the
+canvas size are set, and `reload()` disposes of the previous programs and meshes.
+Every request the page makes goes through `route_request`, which lets through only
+the lesson page itself, `/static/` and `/vendor/` of the site, and refuses the rest
+(other origins, `/api/`, other pages, WebSockets): only GLSL comes from the student.
 
-A loaded page stays warm for the next configuration of the same source: a new
-configuration is one `demo.set()` of every parameter (as the tests do), not a load.
+The time limit covers the student's shader only (the swap: its compile, link and
+frames), never a page load or a browser start, and it is measured against the
+solution on the same browser: max(TIME_LIMIT_FLOOR, TIME_LIMIT_FACTOR × the
+solution's slowest configuration there), calibrated the first time the browser
+grades an exercise.
 
 A shader that loops forever hangs SwiftShader in the GPU process, which every page of
 the browser shares: measured, closing the page returns at once but the next page's
-load never finishes. So a render that times out replaces the whole browser: its
-process tree is killed (SIGKILL, by the ids of the browser launched with this
+load never finishes. So a render that outlives its limit replaces the whole browser:
+its process tree is killed (SIGKILL, by the ids of the browser launched with this
 renderer's marker) and a new one is launched.
 """
 
 from __future__ import annotations
 
 import base64
+import functools
 import hashlib
 import os
 import signal
 import threading
+import time
 import uuid
-from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import urlencode, urlsplit
@@ -33,41 +42,57 @@ from urllib.parse import urlencode, urlsplit
 import numpy as np
 from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import Page, Playwright, Route, sync_playwright
-from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from server.exercises import Exercise
 from server.static import ROOT, WEB_DIR
 from tools.browser import launch
 
-RENDER_TIMEOUT = 8.0  # seconds for one render: a fresh page's load takes about 1 s, 2.5 s on a busy machine
+# The student's time (see the module's docstring): a floor for solutions that draw in a
+# tenth of a second, and a factor for those that take longer.
+TIME_LIMIT_FLOOR = 3.0
+TIME_LIMIT_FACTOR = 10.0
+# What is not the student's time: a page's load, and the solution's own renders (the
+# calibration and the references). Generous: only a broken grader reaches them.
+PAGE_TIMEOUT = 60.0
+DIGEST_INTERVAL = 1.0  # seconds: how soon an edited lesson file reaches the warm pages
+SOLUTION_TIMEOUT = 60.0
 ALLOWED_PREFIXES = ("/static/", "/vendor/")
 # Everything a lesson's image depends on besides the exercise: the lesson code, its
 # shaders and scenes, the parameters' defaults and the page.
 RENDER_INPUTS = (WEB_DIR / "js", WEB_DIR / "shaders", WEB_DIR / "scenes", ROOT / "server" / "catalog.py",
                  ROOT / "server" / "templates")
 
-# The page loaded: its first complete frame drawn, or the lesson's error shown (a shader
-# that does not compile or link). Polled every animation frame by wait_for_function.
-LOADED_SNAPSHOT = """() => {
+# The page loaded with the lesson's own files: its first complete frame drawn.
+LOADED = """() => {
     const box = document.getElementById("demo-error");
-    if (box && !box.hidden) return { log: box.innerText };
+    if (box && !box.hidden) throw new Error(`the lesson does not draw: ${box.innerText}`);
     const ready = window.demo?.ready;
-    return ready && ready.then(() => ({ shot: window.demo.snapshot() }), () => ({ log: box.innerText }));
+    return ready && ready.then(() => true);
 }"""
 
-# Another configuration on a loaded page: every parameter set at once, the schema's
-# defaults first, as a load from the URL would give them. A frame that fails shows its
-# error; a value the lesson refuses (not the student's doing) throws.
-SET_SNAPSHOT = """async (values) => {
+# A submission swapped into a loaded page: the override map holds its source alone, the
+# lesson is initialised again with it (unless the page already runs exactly it), and every
+# parameter is set at once, the schema's defaults first, as a load from the URL would give
+# them. A shader that does not compile or link, or a frame that fails, shows its error; a
+# value the lesson refuses (not the student's doing) throws.
+SWAP_SNAPSHOT = """async ({ shaderUrl, source, values }) => {
+    const { shaderOverrides } = await import("/static/js/core/program.js");
+    const demo = window.demo;
+    const box = document.getElementById("demo-error");
+    const running = shaderOverrides.size === 1 && shaderOverrides.get(shaderUrl) === source;
     const schema = JSON.parse(document.getElementById("page-data").textContent).demo.params;
     try {
-        await window.demo.set({ ...Object.fromEntries(schema.map((param) => [param.name, param.default])), ...values });
+        if (!running || demo.error || !box.hidden) {
+            shaderOverrides.clear();
+            shaderOverrides.set(shaderUrl, source);
+            await demo.reload();
+        }
+        await demo.set({ ...Object.fromEntries(schema.map((param) => [param.name, param.default])), ...values });
     } catch (error) {
-        const box = document.getElementById("demo-error");
         if (box.hidden) throw error;
         return { log: box.innerText };
     }
-    return { shot: window.demo.snapshot() };
+    return { shot: demo.snapshot() };
 }"""
 
 
@@ -76,28 +101,34 @@ class Render:
     image: np.ndarray | None  # H×W×4 uint8 RGBA, row 0 at the top (from demo.snapshot()), None on failure
     log: str | None  # the compile/link error text shown by the page (#demo-error), if any
     timed_out: bool
+    seconds: float  # the swap's wall time: the shader's compile, link and frames
 
 
-def route_request(url: str, method: str, origin: str, lesson: str, shader: str) -> str:
-    """What a grader page may fetch: "source" (the student's shader, answered from memory),
-    "allow" (the lesson's page and the site's static and vendor files) or "refuse"."""
+def route_request(url: str, method: str, origin: str, lesson: str) -> str:
+    """What a grader page may fetch: "allow" (the lesson's page and the site's static and
+    vendor files) or "refuse". The student's source never travels as a request: it is
+    handed to the page's shader-override map."""
     parts = urlsplit(url)
     if method != "GET" or f"{parts.scheme}://{parts.netloc}" != origin:
         return "refuse"
-    if parts.path == f"/static/{shader}":
-        return "source"
     if parts.path == f"/demos/{lesson}" or parts.path.startswith(ALLOWED_PREFIXES):
         return "allow"
     return "refuse"
 
 
 def site_digest() -> bytes:
-    """A hash of RENDER_INPUTS' contents (2 ms): what a cached response or reference image was made from."""
+    """A hash of RENDER_INPUTS' contents: what a cached response or reference image was made from.
+    Hashed again only when a file's size or time changes (a stat of each: 0.3 ms, against 4 ms)."""
+    files = [path for root in RENDER_INPUTS for path in (sorted(root.rglob("*")) if root.is_dir() else [root])
+             if path.is_file()]
+    return _contents_digest(tuple((path, path.stat().st_mtime_ns, path.stat().st_size) for path in files))
+
+
+@functools.lru_cache(maxsize=4)
+def _contents_digest(files: tuple[tuple[Path, int, int], ...]) -> bytes:
     digest = hashlib.sha256()
-    for root in RENDER_INPUTS:
-        for path in sorted(root.rglob("*")) if root.is_dir() else [root]:
-            if path.is_file():
-                digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes() + b"\0")
+    for path, _, _ in files:
+        digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.digest()
 
 
@@ -164,30 +195,32 @@ class _Watchdog:
 
 
 class Renderer:
-    """One warm headless Chromium (Playwright sync API, tools.browser.launch) for one worker thread,
-    with at most `max_pages` pages open; thread-confined (create it in the thread that uses it)."""
+    """One warm headless Chromium (Playwright sync API, tools.browser.launch) for one worker
+    thread, with one page per lesson; thread-confined (create it in the thread that uses it)."""
 
-    def __init__(self, site_url: str, max_pages: int = 2, playwright: Playwright | None = None):
+    def __init__(self, site_url: str, playwright: Playwright | None = None):
         """`playwright`: a running Playwright of this thread to launch the browser from (its
         sync API allows one per thread: the tests already hold one); by default, its own."""
         self.site_url = site_url.rstrip("/")
         parts = urlsplit(self.site_url)
         self.origin = f"{parts.scheme}://{parts.netloc}"
-        self.max_pages = max_pages
         self.launches = 0  # how many browsers this renderer has started (a timeout starts another)
         self._own_playwright = playwright is None
         self._playwright = sync_playwright().start() if playwright is None else playwright
-        self._pages: OrderedDict[tuple[str, str, str], Page] = OrderedDict()  # by lesson, shader, source hash
+        self._pages: dict[str, Page] = {}  # by lesson
+        # The solution's slowest configuration on this browser, in seconds, by exercise id.
+        self._solution_seconds: dict[str, float] = {}
         # The site's answers by URL (the lesson pages and their files), for every page's load:
         # routed requests skip the browser's cache, and the round trips to the server doubled
         # a load (2.3 s against 1.1 s).
         self._responses: dict[str, tuple[int, dict[str, str], bytes]] = {}
         self._site_digest = b""
+        self._digest_checked = -DIGEST_INTERVAL
         self._launch()
 
     def _launch(self) -> None:
         self._marker = f"--realismo-grader={uuid.uuid4().hex}"  # finds this browser's processes to kill
-        self._browser = launch(self._playwright, (self._marker,))
+        self._browser = launch(self._playwright, (self._marker,), unprivileged=True)
         # A small window: the canvas's drawing buffer has the configuration's size whatever
         # the window, and SwiftShader composites less of the page (a load 10 % faster than at 800×600).
         # Spanish, the site's first language, for the error box's text around a compiler log.
@@ -198,71 +231,101 @@ class Renderer:
         self._context.route("**/*", lambda route: route.abort("blockedbyclient"))
         self._context.route_web_socket("**/*", lambda socket: socket.close())
         self._pages.clear()
+        self._solution_seconds.clear()  # another browser: calibrated again
         self.launches += 1
 
     @property
     def browser_version(self) -> str:
         return self._browser.version
 
-    def render(self, exercise: Exercise, source: str, config: dict, timeout: float = RENDER_TIMEOUT) -> Render:
-        watchdog = _Watchdog(timeout, self._marker)
+    def time_limit(self, exercise: Exercise, floor: float = TIME_LIMIT_FLOOR) -> float:
+        """The student's time for one configuration's swap on this browser."""
+        seconds = self._solution_seconds.get(exercise.id)
+        if seconds is None:
+            seconds = self.calibrate(exercise)
+        return max(floor, TIME_LIMIT_FACTOR * seconds)
+
+    def calibrate(self, exercise: Exercise) -> float:
+        """Renders the solution in every configuration now and keeps its slowest swap: what the
+        time limit is measured against, and the canary that tells a slow machine from a slow shader.
+        It is timed as a student's source is: new to the page (a comment makes it so), on a
+        browser past its first compile (a new browser's first swap costs ten times more)."""
+        solution = exercise.solution_source()
+        self._solution_render(exercise, f"{solution}\n// warm-up\n", exercise.configs[0], 0)
+        timed = f"{solution}\n// calibration {uuid.uuid4().hex}\n"
+        slowest = max(self._solution_render(exercise, timed, config, index).seconds
+                      for index, config in enumerate(exercise.configs))
+        self._solution_seconds[exercise.id] = slowest
+        return slowest
+
+    def _solution_render(self, exercise: Exercise, source: str, config: dict, index: int) -> Render:
+        render = self.render(exercise, source, config, SOLUTION_TIMEOUT)
+        if render.image is None:
+            problem = "timed out" if render.timed_out else render.log
+            raise RuntimeError(f"the solution of {exercise.id} does not render in configuration {index + 1}: {problem}")
+        return render
+
+    def render(self, exercise: Exercise, source: str, config: dict, limit: float) -> Render:
+        """`source` in place of the exercise's shader, drawn in `config` at the exercise's size.
+        The page is loaded first if need be (not counted); the swap has `limit` seconds."""
+        page = self.page(exercise)
+        width, height = exercise.size
+        arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source,
+                     "values": {**config, "width": width, "height": height}}
+        watchdog = _Watchdog(limit, self._marker)
+        start = time.perf_counter()
         try:
             with watchdog:
-                result = self._render(exercise, source, config, timeout)
-        except PlaywrightError as error:  # Playwright's timeout, or a call cut short by the watchdog's kill
-            if not (watchdog.fired.is_set() or isinstance(error, PlaywrightTimeout)):
+                result = page.evaluate(SWAP_SNAPSHOT, arguments)
+        except PlaywrightError:  # a call cut short by the watchdog's kill; anything else is the grader's
+            if not watchdog.fired.is_set():
                 raise
-            result = None
-        if result is None or watchdog.fired.is_set():
+        seconds = time.perf_counter() - start
+        if watchdog.fired.is_set():
             self._replace_browser()
-            return Render(image=None, log=None, timed_out=True)
+            return Render(image=None, log=None, timed_out=True, seconds=seconds)
         if "log" in result:
-            return Render(image=None, log=result["log"], timed_out=False)
+            return Render(image=None, log=result["log"], timed_out=False, seconds=seconds)
         shot = result["shot"]
         rgba = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)
-        return Render(image=rgba.reshape(shot["height"], shot["width"], 4), log=None, timed_out=False)
+        return Render(image=rgba.reshape(shot["height"], shot["width"], 4), log=None, timed_out=False, seconds=seconds)
 
-    def _render(self, exercise: Exercise, source: str, config: dict, timeout: float) -> dict:
-        """The page's answer: {"shot": demo.snapshot()} or {"log": the error box's text}."""
-        key = (exercise.lesson, exercise.shader, hashlib.sha256(source.encode()).hexdigest())
-        page = self._pages.pop(key, None)
-        if page is not None:
-            width, height = exercise.size
-            values = {**config, "width": width, "height": height}
-            result = page.wait_for_function(SET_SNAPSHOT, arg=values, timeout=timeout * 1000).json_value()
-        else:
-            while len(self._pages) >= self.max_pages:
-                _, oldest = self._pages.popitem(last=False)
-                oldest.close()
-            page = self.open_page(exercise, source, config_query(config, exercise.size), timeout)
-            result = page.wait_for_function(LOADED_SNAPSHOT, timeout=timeout * 1000).json_value()
-        if "log" in result:
-            page.close()  # a page that could not draw is of no use to the next configuration
-        else:
-            self._pages[key] = page  # the most recently used, last
-        return result
+    def page(self, exercise: Exercise) -> Page:
+        """The lesson's warm page, loaded with the lesson's own files the first time."""
+        if time.monotonic() - self._digest_checked > DIGEST_INTERVAL:
+            self._check_site()
+        page = self._pages.get(exercise.lesson)
+        if page is None or page.is_closed():
+            page = self.open_page(exercise.lesson, config_query({}, exercise.size))
+            page.wait_for_function(LOADED, timeout=PAGE_TIMEOUT * 1000)
+            self._pages[exercise.lesson] = page
+        return page
 
-    def open_page(self, exercise: Exercise, source: str, query: str, timeout: float = RENDER_TIMEOUT) -> Page:
-        """A new page of the lesson with `source` in place of the exercise's shader, loading
-        (render waits for its frame); every request it makes goes through route_request."""
+    def _check_site(self) -> None:
+        digest = site_digest()
+        self._digest_checked = time.monotonic()
+        if digest != self._site_digest:  # an edited lesson is never drawn from old files
+            self._responses.clear()
+            for page in self._pages.values():
+                page.close()
+            self._pages.clear()
+            self._solution_seconds.clear()
+            self._site_digest = digest
+
+    def open_page(self, lesson: str, query: str) -> Page:
+        """A new page of the lesson, loading (with its own shaders); every request it makes
+        goes through route_request, and the site's files are answered from memory."""
 
         def handle(route: Route) -> None:
             request = route.request
-            verdict = route_request(request.url, request.method, self.origin, exercise.lesson, exercise.shader)
-            if verdict == "source":
-                route.fulfill(status=200, content_type="text/plain; charset=utf-8", body=source)
-            elif verdict == "allow":
+            if route_request(request.url, request.method, self.origin, lesson) == "allow":
                 self._fulfil_from_cache(route)
             else:
                 route.abort("blockedbyclient")
 
-        digest = site_digest()
-        if digest != self._site_digest:  # an edited lesson is never drawn from old files
-            self._responses.clear()
-            self._site_digest = digest
         page = self._context.new_page()
         page.route("**/*", handle)
-        page.goto(f"{self.site_url}/demos/{exercise.lesson}?{query}", wait_until="commit", timeout=timeout * 1000)
+        page.goto(f"{self.site_url}/demos/{lesson}?{query}", wait_until="commit", timeout=PAGE_TIMEOUT * 1000)
         return page
 
     def _fulfil_from_cache(self, route: Route) -> None:

@@ -198,13 +198,20 @@ function showResult({ result, images }) {
     const heading = document.createElement("figcaption");
     heading.textContent = t("exercise.submit.config", { index: index + 1, score: Math.round(config.score), flip: config.flip.toFixed(4) });
     figure.append(heading);
-    for (const kind of ["image", "reference", "heatmap"]) {
-      const image = document.createElement("img");
-      image.src = images[index][kind];
-      image.alt = t(`exercise.submit.${kind}`, { index: index + 1 });
-      image.width = gradingWidth;
-      image.height = gradingHeight;
-      figure.append(image);
+    // An old result whose PNGs were pruned (`python -m server.admin prune`) keeps only its scores.
+    if (!images[index]) {
+      const note = document.createElement("p");
+      note.textContent = t("exercise.submit.pruned");
+      figure.append(note);
+    } else {
+      for (const kind of ["image", "reference", "heatmap"]) {
+        const image = document.createElement("img");
+        image.src = images[index][kind];
+        image.alt = t(`exercise.submit.${kind}`, { index: index + 1 });
+        image.width = gradingWidth;
+        image.height = gradingHeight;
+        figure.append(image);
+      }
     }
     parts.push(figure);
   });

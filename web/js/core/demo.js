@@ -197,14 +197,20 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
       return lessonError;
     },
     // An editable page's new code: the lesson initialised again; rejects with the
-    // error (and shows it) if it does not initialise.
+    // error (and shows it) if it does not initialise. The old state keeps drawing
+    // until then, and lesson.dispose() frees its GL objects once it is replaced
+    // (by the new state or by null): a grader's page reloads hundreds of times.
     async reload() {
+      const replace = (next) => {
+        if (state) lesson.dispose?.(gl, state);
+        state = next;
+      };
       try {
-        state = await lesson.init(gl, { redraw });
+        replace(await lesson.init(gl, { redraw }));
         lessonError = null;
         errorBox.hidden = true;
       } catch (error) {
-        state = null;
+        replace(null);
         lessonError = error;
         showError(errorBox, error, t);
         await requestFrame();

@@ -45,6 +45,13 @@ export function createFramebuffer(gl, { colors: colorFormats = ["RGBA8"], depth:
   return target;
 }
 
+// Frees what createFramebuffer made: the FBO and its textures.
+export function deleteFramebuffer(gl, target) {
+  gl.deleteFramebuffer(target.framebuffer);
+  target.colors.forEach((texture) => gl.deleteTexture(texture));
+  if (target.depth) gl.deleteTexture(target.depth);
+}
+
 function sampling(gl, filter) {
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);

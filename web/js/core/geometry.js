@@ -72,21 +72,30 @@ export function sphere(slices = 64, stacks = 32) {
 
 export const exampleSphere = sphere();
 
+// The mesh keeps its buffers as well as its VAO: deleteMesh() frees them all.
 export function createMesh(gl, geometry) {
   const vao = gl.createVertexArray();
   gl.bindVertexArray(vao);
   const attribute = (location, data) => {
-    gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+    const buffer = gl.createBuffer();
+    gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
     gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
     gl.enableVertexAttribArray(location);
     gl.vertexAttribPointer(location, 3, gl.FLOAT, false, 0, 0);
+    return buffer;
   };
-  attribute(POSITION_LOCATION, geometry.vertices);
-  attribute(NORMAL_LOCATION, geometry.normals);
-  gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
+  const positions = attribute(POSITION_LOCATION, geometry.vertices);
+  const normals = attribute(NORMAL_LOCATION, geometry.normals);
+  const indices = gl.createBuffer();
+  gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, indices);
   gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, geometry.indices, gl.STATIC_DRAW);
   gl.bindVertexArray(null);
-  return { gl, vao, count: geometry.indices.length, shape: geometry.name };
+  return { gl, vao, buffers: [positions, normals, indices], count: geometry.indices.length, shape: geometry.name };
+}
+
+export function deleteMesh(gl, mesh) {
+  gl.deleteVertexArray(mesh.vao);
+  mesh.buffers.forEach((buffer) => gl.deleteBuffer(buffer));
 }
 
 export function drawSolid(mesh) {

@@ -39,13 +39,28 @@ function excerpt(source, line) {
   return numbered.join("\n");
 }
 
+// The shaders are deleted once linked (GL frees them with the program), so a
+// lesson's dispose() frees a program with gl.deleteProgram alone. One that fails
+// to compile or link leaves nothing behind: an exercise's page compiles again
+// after every edit, a grader's page for every submission.
 export function createProgram(gl, vertex, fragment) {
+  const vertexShader = compileShader(gl, gl.VERTEX_SHADER, vertex.source, vertex.file, vertex.parts);
+  let fragmentShader;
+  try {
+    fragmentShader = compileShader(gl, gl.FRAGMENT_SHADER, fragment.source, fragment.file, fragment.parts);
+  } catch (error) {
+    gl.deleteShader(vertexShader);
+    throw error;
+  }
   const program = gl.createProgram();
-  gl.attachShader(program, compileShader(gl, gl.VERTEX_SHADER, vertex.source, vertex.file, vertex.parts));
-  gl.attachShader(program, compileShader(gl, gl.FRAGMENT_SHADER, fragment.source, fragment.file, fragment.parts));
+  gl.attachShader(program, vertexShader);
+  gl.attachShader(program, fragmentShader);
   gl.linkProgram(program);
+  gl.deleteShader(vertexShader);
+  gl.deleteShader(fragmentShader);
   const log = gl.getProgramInfoLog(program) || "";
   if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
+    gl.deleteProgram(program);
     throw new DemoError("error.link", { file: `${vertex.file} + ${fragment.file}` }, log.trim());
   }
   if (log.trim()) console.error(`[shader] ${vertex.file} + ${fragment.file}: ${log.trim()}`);

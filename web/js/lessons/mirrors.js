@@ -4,8 +4,8 @@
 // Both draw the reflected scene with mirror-reflected.frag, which clips it against
 // the mirror's plane: nothing behind the mirror may show in it.
 import { mat4, vec3 } from "gl-matrix";
-import { createFramebuffer } from "../core/framebuffer.js";
-import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
+import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
+import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
@@ -85,11 +85,20 @@ export async function init(gl) {
     loadProgram(gl, "/static/shaders/mirror-texture.vert", "/static/shaders/mirror-texture.frag"),
     loadProgram(gl, "/static/shaders/fullscreen.vert", "/static/shaders/mirror-texture-view.frag"),
   ]);
+  const cube = createMesh(gl, exampleCube);
   const planeMesh = createMesh(gl, examplePlane);
-  const objects = buildScene(createMesh(gl, exampleCube), planeMesh, createMesh(gl, exampleSphere));
+  const ball = createMesh(gl, exampleSphere);
+  const objects = buildScene(cube, planeMesh, ball);
   // The reflection texture is resampled onto the mirror: read bilinearly (LINEAR).
   const target = createFramebuffer(gl, { filter: "LINEAR" });
-  return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, target };
+  return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, meshes: [cube, planeMesh, ball], target };
+}
+
+// Frees what init made (demo.reload() calls it on the state it replaces).
+export function dispose(gl, { phong, reflected, flat, mirrorTexture, textureView, meshes, target }) {
+  [phong, reflected, flat, mirrorTexture, textureView].forEach(({ program }) => gl.deleteProgram(program));
+  meshes.forEach((mesh) => deleteMesh(gl, mesh));
+  deleteFramebuffer(gl, target);
 }
 
 const mirrorOf = (params) => MIRRORS[params.mirror];

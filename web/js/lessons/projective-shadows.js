@@ -3,7 +3,7 @@
 // dark colour blended over the floor, clipped to the floor by the stencil buffer,
 // never blended twice on one pixel, and pulled forward by gl.polygonOffset.
 import { mat4 } from "gl-matrix";
-import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
+import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
@@ -72,9 +72,17 @@ export async function init(gl) {
     loadPhong(gl),
     loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
   ]);
+  const cube = createMesh(gl, exampleCube);
+  const plane = createMesh(gl, examplePlane);
   const ball = createMesh(gl, exampleSphere);
-  const objects = buildScene(createMesh(gl, exampleCube), createMesh(gl, examplePlane), ball);
-  return { phong, flat, ball, objects };
+  const objects = buildScene(cube, plane, ball);
+  return { phong, flat, ball, objects, meshes: [cube, plane, ball] };
+}
+
+// Frees what init made (demo.reload() calls it on the state it replaces).
+export function dispose(gl, { phong, flat, meshes }) {
+  [phong, flat].forEach(({ program }) => gl.deleteProgram(program));
+  meshes.forEach((mesh) => deleteMesh(gl, mesh));
 }
 
 const IDENTITY = mat4.create();

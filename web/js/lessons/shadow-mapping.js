@@ -3,7 +3,7 @@
 // texture, with textureProj on a sampler2DShadow, whether each fragment is the
 // nearest thing the light sees. Every problem of the lecture is a parameter.
 import { mat3, mat4, vec3 } from "gl-matrix";
-import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
+import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { loadProgram } from "../core/program.js";
 import { objectInfo } from "../core/sceneInfo.js";
@@ -66,9 +66,24 @@ export async function init(gl) {
     loadProgram(gl, "/static/shaders/fullscreen.vert", "/static/shaders/shadow-map-view.frag"),
   ]);
   const cube = createMesh(gl, exampleCube);
+  const plane = createMesh(gl, examplePlane);
   const sphere = createMesh(gl, exampleSphere);
-  const objects = buildScene(cube, createMesh(gl, examplePlane), sphere);
-  return { plain, lit, depth, flat, mapView, objects, sphere, shadow: createShadowMap(gl), frustum: createFrustumLines(gl) };
+  const objects = buildScene(cube, plane, sphere);
+  return {
+    plain, lit, depth, flat, mapView, objects, sphere, meshes: [cube, plane, sphere],
+    shadow: createShadowMap(gl), frustum: createFrustumLines(gl),
+  };
+}
+
+// Frees what init made (demo.reload() calls it on the state it replaces).
+export function dispose(gl, { plain, lit, depth, flat, mapView, meshes, shadow, frustum }) {
+  [plain, lit, depth, flat, mapView].forEach(({ program }) => gl.deleteProgram(program));
+  meshes.forEach((mesh) => deleteMesh(gl, mesh));
+  gl.deleteFramebuffer(shadow.framebuffer);
+  gl.deleteTexture(shadow.texture);
+  gl.deleteSampler(shadow.viewSampler);
+  gl.deleteVertexArray(frustum.vao);
+  gl.deleteBuffer(frustum.buffer);
 }
 
 // #region lightCamera
@@ -288,12 +303,13 @@ function createFrustumLines(gl) {
   }
   const vao = gl.createVertexArray();
   gl.bindVertexArray(vao);
-  gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+  const buffer = gl.createBuffer();
+  gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
   gl.bufferData(gl.ARRAY_BUFFER, new Float32Array(edges), gl.STATIC_DRAW);
   gl.enableVertexAttribArray(POSITION_LOCATION);
   gl.vertexAttribPointer(POSITION_LOCATION, 3, gl.FLOAT, false, 0, 0);
   gl.bindVertexArray(null);
-  return { vao, count: edges.length / 3 };
+  return { vao, buffer, count: edges.length / 3 };
 }
 
 function drawFrustum(gl, { flat, frustum }, frame, light) {

@@ -6,8 +6,8 @@
 // also read by the server, which ray-traces the reference the SSAO is compared with.
 import { mat4 } from "gl-matrix";
 import { DemoError } from "../core/errors.js";
-import { createFramebuffer } from "../core/framebuffer.js";
-import { createMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
+import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
+import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { fetchText, loadProgram } from "../core/program.js";
 import { objectInfo } from "../core/sceneInfo.js";
@@ -109,13 +109,26 @@ export async function init(gl, { redraw }) {
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
   gl.bindTexture(gl.TEXTURE_2D, null);
   return {
-    scene, light: scene.light, objects, phong, geometry, lit, occlusion, blur, bufferView, reference, redraw,
+    scene, light: scene.light, objects, meshes, phong, geometry, lit, occlusion, blur, bufferView, reference, redraw,
     noise: createNoiseTexture(gl),
     gBuffer: createFramebuffer(gl, { colors: ["RGBA16F", "R32F"] }), // normal, depth
     rawOcclusion: occlusionBuffer(gl),
     blurredOcclusion: occlusionBuffer(gl),
     kernels: new Map(),
   };
+}
+
+// Frees what init made (demo.reload() calls it on the state it replaces). A poll
+// for the reference still in flight checks reference.url after every wait: with
+// none it stops, and never uploads into the deleted texture.
+export function dispose(gl, state) {
+  const { phong, geometry, lit, occlusion, blur, bufferView, meshes, reference } = state;
+  [phong, geometry, lit, occlusion, blur, bufferView].forEach(({ program }) => gl.deleteProgram(program));
+  Object.values(meshes).forEach((mesh) => deleteMesh(gl, mesh));
+  reference.url = null;
+  gl.deleteTexture(reference.texture);
+  gl.deleteTexture(state.noise);
+  [state.gBuffer, state.rawOcclusion, state.blurredOcclusion].forEach((target) => deleteFramebuffer(gl, target));
 }
 
 // An R8 occlusion buffer. The canvas reads it with LINEAR filtering: bilinear
@@ -309,7 +322,7 @@ function requestReference(state, frame) {
   const url = referenceRequest(frame);
   const { reference } = state;
   if (reference.url === url) return;
-  Object.assign(reference, { url, status: "queued", progress: 0, pixels: null, stats: null, detail: "" });
+  Object.assign(reference, { url, status: "queued", progress: 0, pixels: null, stats: null, detail: "", retryAfter: 0 });
   pollReference(state, url).catch((error) => {
     if (reference.url !== url) return;
     Object.assign(reference, { status: "failed", detail: String(error.message ?? error) });
@@ -325,6 +338,15 @@ async function pollReference(state, url) {
     const response = await fetch(url);
     const body = await response.json().catch(() => ({ detail: `HTTP ${response.status}` }));
     if (reference.url !== url) return; // the camera or radius changed meanwhile
+    // 503 with Retry-After: too many references pending on the server. Not a failure:
+    // ask again when it says (Number(null) is 0, so a 503 without the header fails).
+    const retryAfter = response.status === 503 ? Number(response.headers.get("Retry-After")) : 0;
+    if (retryAfter > 0) {
+      Object.assign(reference, { status: "busy", progress: 0, retryAfter });
+      state.redraw();
+      await sleep(1000 * retryAfter);
+      continue;
+    }
     if (!response.ok) throw new Error(body.detail ?? response.status);
     if (body.status === "failed") {
       Object.assign(reference, { status: "failed", detail: body.detail ?? "" });
@@ -414,7 +436,7 @@ export function views(params) {
 
 export function info(state, frame) {
   const { params } = frame;
-  const { url, status, progress, stats, detail, pixels, seconds } = state.reference;
+  const { url, status, progress, stats, detail, pixels, seconds, retryAfter } = state.reference;
   return {
     light: { ...state.light },
     background: state.scene.background,
@@ -425,7 +447,7 @@ export function info(state, frame) {
     buffers: { normals: "RGBA16F", eyeDepth: "R32F", depthTest: "DEPTH24_STENCIL8", occlusion: "R8", blurred: "R8" },
     // The views that show the reference say how it stands (the others use none).
     reference: showsReference(params)
-      ? { url, status, progress, detail, seconds, size: pixels ? [pixels.width, pixels.height] : null, ...(stats ?? {}) }
+      ? { url, status, progress, detail, seconds, retryAfter, size: pixels ? [pixels.width, pixels.height] : null, ...(stats ?? {}) }
       : null,
   };
 }
@@ -440,6 +462,7 @@ export function status(params, info, t) {
   const { reference } = info;
   if (!reference) return null;
   if (reference.status === "failed") return { text: t("ssao.status.failed", { detail: reference.detail }) };
+  if (reference.status === "busy") return { text: t("ssao.status.busy", { seconds: reference.retryAfter }) };
   if (reference.status !== "done") {
     return { text: t("ssao.status.computing", { percent: Math.round(100 * reference.progress) }), progress: reference.progress };
   }

@@ -2,7 +2,7 @@
 // back to front, blended with the over operator and without depth writes; closed
 // objects drawn twice (Listado 1 of the lecture). Every mistake is a parameter.
 import { mat4, vec3 } from "gl-matrix";
-import { createMesh, drawSolid, exampleCube, examplePlane } from "../core/geometry.js";
+import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
@@ -51,8 +51,15 @@ function buildScene(cube, plane) {
 
 export async function init(gl) {
   const phong = await loadPhong(gl);
-  const objects = buildScene(createMesh(gl, exampleCube), createMesh(gl, examplePlane));
-  return { phong, objects };
+  const cube = createMesh(gl, exampleCube);
+  const plane = createMesh(gl, examplePlane);
+  return { phong, objects: buildScene(cube, plane), meshes: [cube, plane] };
+}
+
+// Frees what init made (demo.reload() calls it on the state it replaces).
+export function dispose(gl, { phong, meshes }) {
+  gl.deleteProgram(phong.program);
+  meshes.forEach((mesh) => deleteMesh(gl, mesh));
 }
 
 // The selected object takes the alpha parameter; the others keep the lecture's.

@@ -1,0 +1,189 @@
+"""Retention of the data directory (`$REALISMO_DATA`, default `<repo>/data/`), for instructors.
+
+    python -m server.admin prune --older-than DAYS [--dry-run]
+    python -m server.admin usage
+
+A graded submission keeps a few kilobytes of JSON and three PNGs per configuration (its
+render, the reference, the FLIP heat map), most of what grows with the class: `prune`
+removes the PNGs of results graded more than DAYS days ago and keeps what a grade rests on,
+the student's code (`submissions/<id>.json`) and the result's score, status, log and
+per-configuration FLIP. The result file then says so (`"images": []`, `"pruned": <time>`),
+so the status route stops naming images that are gone and the exercise page shows the
+scores alone. The layout is the grading queue's (server/grading/queue.py).
+
+Nothing else is pruned: the exercise references and the SSAO cache are keyed by content,
+so deleting them costs only rendering again, and the queue is the server's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path, PurePath
+
+from server.reference_jobs import data_dir, write_atomically
+
+SECONDS_PER_DAY = 86400.0
+# The kinds `usage` reports, in its order: key → label (Spanish / English).
+KINDS = {
+    "submissions": "entregas / submissions",
+    "results": "resultados (JSON) / results (JSON)",
+    "result-images": "imágenes de resultados / result images",
+    "exercise-references": "referencias de ejercicios / exercise references",
+    "ssao-reference": "caché de referencias SSAO / SSAO reference cache",
+    "queue": "cola de corrección / grading queue (grading.sqlite3*)",
+    "other": "otros / other",
+}
+
+
+@dataclass
+class Tally:
+    """Files and their bytes: what `usage` reports per kind and `prune` per result."""
+
+    files: int = 0
+    bytes: int = 0
+
+    def add(self, size: int) -> None:
+        self.files += 1
+        self.bytes += size
+
+
+def human(size: int) -> str:
+    """Binary units, as the README counts the source limit (64 KB = 65536 bytes)."""
+    if size < 1024:
+        return f"{size} B"
+    value = float(size)
+    for unit in ("KB", "MB", "GB", "TB"):
+        value /= 1024
+        if value < 1024 or unit == "TB":
+            break
+    return f"{value:.1f} {unit}"
+
+
+def graded_at(path: Path, record: dict) -> float:
+    """When the result was graded (POSIX seconds): its "graded" time, else the file's mtime
+    (a result written by hand or by an older server)."""
+    try:
+        return datetime.fromisoformat(record["graded"]).timestamp()
+    except (KeyError, TypeError, ValueError):
+        return path.stat().st_mtime
+
+
+def prune(data: Path, older_than_days: float, dry_run: bool = False, now: float | None = None) -> dict[str, Tally]:
+    """Removes the PNGs of every result graded more than `older_than_days` days before `now`;
+    returns, per submission id, what was (or, with `dry_run`, would be) removed.
+
+    The result file is rewritten first, so that from then on no answer names an image;
+    a prune interrupted after it leaves PNGs that the next prune removes."""
+    now = time.time() if now is None else now
+    pruned_at = datetime.fromtimestamp(now, timezone.utc).isoformat(timespec="seconds")
+    results = data / "results"
+    removed: dict[str, Tally] = {}
+    for path in sorted(results.glob("*.json")) if results.is_dir() else []:
+        try:
+            record = json.loads(path.read_bytes())
+        except ValueError:
+            print(f"{path}: JSON ilegible, no se toca / unreadable JSON, left alone", file=sys.stderr)
+            continue
+        folder = path.with_suffix("")
+        pngs = sorted(folder.glob("*.png")) if folder.is_dir() else []
+        if not (pngs or record.get("images")) or now - graded_at(path, record) <= older_than_days * SECONDS_PER_DAY:
+            continue
+        tally = removed[path.stem] = Tally()
+        for png in pngs:
+            tally.add(png.stat().st_size)
+        if dry_run:
+            continue
+        if record.get("images"):
+            write_atomically(path, json.dumps({**record, "images": [], "pruned": pruned_at}).encode())
+        for png in pngs:
+            png.unlink()
+        if folder.is_dir() and not any(folder.iterdir()):  # anything but PNGs stays, and so does its folder
+            folder.rmdir()
+    return removed
+
+
+def kind_of(relative: PurePath) -> str:
+    """Which of KINDS a file is, from its path inside the data directory."""
+    top = relative.parts[0]
+    if top == "results":
+        return "results" if len(relative.parts) == 2 else "result-images"
+    if top in ("submissions", "exercise-references", "ssao-reference"):
+        return top
+    if len(relative.parts) == 1 and top.startswith("grading.sqlite3"):  # with its -wal and -shm
+        return "queue"
+    return "other"
+
+
+def usage(data: Path) -> dict[str, Tally]:
+    """Every file under `data` counted in its kind (all of KINDS, zeros included; a missing
+    directory is all zeros). Symbolic links are never followed."""
+    tallies = {kind: Tally() for kind in KINDS}
+    for folder, _, names in os.walk(data):
+        for name in names:
+            path = Path(folder, name)
+            try:
+                size = path.lstat().st_size
+            except FileNotFoundError:  # a running server's temporary file, already renamed
+                continue
+            tallies[kind_of(path.relative_to(data))].add(size)
+    return tallies
+
+
+def _days(text: str) -> float:
+    """argparse's type for DAYS: a finite number, 0 or more."""
+    try:
+        days = float(text)
+    except ValueError:
+        days = math.nan
+    if not (math.isfinite(days) and days >= 0):
+        raise argparse.ArgumentTypeError(f"DAYS debe ser un número de días, 0 o más / must be a number of days, "
+                                         f"0 or more, not {text!r}")
+    return days
+
+
+def _print_prune(data: Path, removed: dict[str, Tally], dry_run: bool) -> None:
+    for submission_id, tally in removed.items():
+        print(f"{submission_id}: {tally.files} PNG, {human(tally.bytes)} ({tally.bytes} bytes)")
+    files = sum(tally.files for tally in removed.values())
+    size = sum(tally.bytes for tally in removed.values())
+    verb = "Se borrarían / Would remove" if dry_run else "Borrados / Removed"
+    print(f"{verb}: {files} PNG, {len(removed)} resultados / results, {human(size)} ({size} bytes) en / in {data}")
+
+
+def _print_usage(data: Path, tallies: dict[str, Tally]) -> None:
+    missing = "" if data.is_dir() else " (no existe / does not exist)"
+    print(f"{data}{missing}")
+    width = max(map(len, KINDS.values()))
+    total = Tally(sum(tally.files for tally in tallies.values()), sum(tally.bytes for tally in tallies.values()))
+    print(f"  {'tipo / kind':<{width}}  {'ficheros / files':>16}  {'tamaño / size':>13}  {'bytes':>12}")
+    for label, tally in [*((KINDS[kind], tally) for kind, tally in tallies.items()), ("total", total)]:
+        print(f"  {label:<{width}}  {tally.files:>16}  {human(tally.bytes):>13}  {tally.bytes:>12}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m server.admin", description=__doc__.split("\n\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    pruning = commands.add_parser("prune", help="borra las imágenes de los resultados antiguos, conserva las notas / "
+                                                "removes old results' images, keeps their scores")
+    pruning.add_argument("--older-than", type=_days, required=True, metavar="DAYS",
+                         help="resultados corregidos hace más de DAYS días / results graded more than DAYS days ago")
+    pruning.add_argument("--dry-run", action="store_true", help="solo lo dice, no borra nada / only says, deletes nothing")
+    commands.add_parser("usage", help="tamaño del directorio de datos por tipo / the data directory's size by kind")
+    args = parser.parse_args(argv)
+    data = data_dir()
+    if args.command == "prune":
+        _print_prune(data, prune(data, args.older_than, args.dry_run), args.dry_run)
+    else:
+        _print_usage(data, usage(data))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

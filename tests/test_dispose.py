@@ -1,0 +1,119 @@
+"""demo.reload() frees what the lesson's previous init made (lesson.dispose): a page
+that a grader keeps open for hundreds of submissions stays the size of one load.
+
+Every WebGL object the page creates or deletes is counted by an init script, which
+has to run before the page's own scripts: each test loads a page of its own
+(dirty_page), so no other test inherits the patched context."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from server.png import encode_png
+
+RELOADS = 5
+SIZE = {"width": 96, "height": 64}
+
+# One query per lesson that draws through every object its init makes (the mirror's
+# FBO only with method=texture, the light's frustum only with frustum=on).
+LESSONS = {
+    "transparency": {},
+    "projective-shadows": {},
+    "shadow-mapping": {"frustum": "on"},
+    "mirrors": {"method": "texture"},
+    "ssao": {},
+}
+
+# The live objects of each kind (created and not yet deleted) and how many were
+# ever created, in window.glObjects().
+COUNT_GL_OBJECTS = """(() => {
+    const kinds = ["Program", "Shader", "Buffer", "VertexArray", "Texture", "Framebuffer", "Renderbuffer", "Sampler"];
+    const live = Object.fromEntries(kinds.map((kind) => [kind, new Set()]));
+    const created = Object.fromEntries(kinds.map((kind) => [kind, 0]));
+    const prototype = WebGL2RenderingContext.prototype;
+    for (const kind of kinds) {
+        const create = prototype[`create${kind}`];
+        const remove = prototype[`delete${kind}`];
+        prototype[`create${kind}`] = function (...args) {
+            const object = create.apply(this, args);
+            if (object) {
+                live[kind].add(object);
+                created[kind] += 1;
+            }
+            return object;
+        };
+        prototype[`delete${kind}`] = function (object) {
+            live[kind].delete(object);
+            return remove.call(this, object);
+        };
+    }
+    window.glObjects = () => ({
+        live: Object.fromEntries(kinds.map((kind) => [kind, live[kind].size])),
+        created: { ...created },
+    });
+})();"""
+
+
+def gl_objects(demo_page) -> dict:
+    return demo_page.page.evaluate("() => window.glObjects()")
+
+
+def reload(demo_page) -> None:
+    demo_page.page.evaluate("() => window.demo.reload()")
+
+
+@pytest.mark.dirty_page
+@pytest.mark.parametrize("slug", LESSONS)
+def test_reloading_keeps_the_live_gl_objects_of_one_load(demo_page, slug):
+    demo_page.page.add_init_script(COUNT_GL_OBJECTS)
+    demo_page.open(slug, LESSONS[slug], fresh=True, **SIZE)
+    first = demo_page.snapshot()
+    loaded = gl_objects(demo_page)
+    for _ in range(RELOADS):
+        reload(demo_page)
+    reloaded = gl_objects(demo_page)
+    assert reloaded["live"] == loaded["live"]
+    # Each reload did make (and free) objects of its own: equal counts are not a reload that did nothing.
+    assert reloaded["created"]["Program"] >= loaded["created"]["Program"] + RELOADS
+    assert reloaded["created"]["VertexArray"] >= loaded["created"]["VertexArray"] + RELOADS
+    # Linked programs keep no shader of their own alive.
+    assert reloaded["live"]["Shader"] == 0
+    assert np.array_equal(demo_page.snapshot(), first), "the reloaded lesson draws another image"
+    assert demo_page.gl_error() == 0
+
+
+@pytest.mark.dirty_page
+def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_page):
+    """SSAO's poll for the ray-traced reference, still in flight when its state is
+    freed: the answer it gets afterwards must not go into the deleted texture (a GL
+    error); the new state asks for the same reference and shows it."""
+    page = demo_page.page
+    released = {"done": False}
+    # A grey ramp, left to right, with a surface on every pixel.
+    ramp = np.linspace(0, 255, SIZE["width"]).round().astype(np.uint8)
+    reference = np.empty((SIZE["height"], SIZE["width"], 4), np.uint8)
+    reference[..., :3] = ramp[None, :, None]
+    reference[..., 3] = 255
+
+    def answer(route):
+        body = {"status": "computing", "progress": 0.5}
+        if released["done"]:
+            body = {"status": "done", "progress": 1, "image": "/api/ssao/reference/test.png", "seconds": 0.1}
+        route.fulfill(status=200 if released["done"] else 202, body=json.dumps(body), content_type="application/json")
+
+    page.route(re.compile(r"/api/ssao/reference\?"), answer)
+    image = encode_png(reference)
+    page.route("**/api/ssao/reference/test.png", lambda route: route.fulfill(body=image, content_type="image/png"))
+    demo_page.open("ssao", {"view": "ground-truth"}, fresh=True, **SIZE)
+    page.wait_for_function("() => window.demo.info().reference.status === 'computing'")
+    reload(demo_page)
+    released["done"] = True
+    page.wait_for_function("() => window.demo.info().reference.status === 'done'")
+    page.wait_for_timeout(1000)  # the old poll's next answer (it asks every 400 ms), and what it does with it
+    assert demo_page.gl_error() == 0
+    assert not demo_page.problems  # demo.js logs a frame's GL error
+    assert np.array_equal(demo_page.snapshot(), reference), "the new state shows the reference"

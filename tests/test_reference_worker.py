@@ -1,0 +1,70 @@
+"""The SSAO reference's worker process ends with the server, even one killed by SIGKILL."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+import urllib.request
+from pathlib import Path
+from urllib.parse import urlencode
+
+from server.ambient_occlusion import DEFAULT_CAMERA, orbit_camera
+from tools.live_server import server_process
+
+# The worker imports numpy before its first job: allow for a slow, busy machine.
+DEADLINE = 120
+END_DEADLINE = 30  # the worker looks for its parent twice a second; the tracker ends with it
+
+
+def numbers(values) -> str:
+    return ",".join(repr(float(value)) for value in values)
+
+
+def _stat(pid: int) -> list[str] | None:
+    """/proc/<pid>/stat after the command name (state, parent, …); None once the process is gone."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
+def alive(pid: int) -> bool:
+    stat = _stat(pid)
+    return stat is not None and stat[0] != "Z"  # a zombie has ended: only its adopter's wait is missing
+
+
+def children(parent: int) -> dict[int, str]:
+    found = {}
+    for entry in Path("/proc").iterdir():
+        stat = _stat(int(entry.name)) if entry.name.isdigit() else None
+        if stat is not None and int(stat[1]) == parent:
+            try:
+                found[int(entry.name)] = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+            except OSError:  # it ended meanwhile
+                pass
+    return found
+
+
+def test_the_worker_and_the_resource_tracker_end_with_a_killed_server(tmp_path):
+    view, projection = orbit_camera(**DEFAULT_CAMERA, aspect=1.0)
+    query = urlencode({"view": numbers(view), "projection": numbers(projection), "width": 16, "height": 16,
+                       "radius": 0.5})
+    with server_process(tmp_path, graders=0) as (url, server):
+        # Until the job is done: the worker is then idle, waiting for the next one, as a
+        # server killed between two requests leaves it.
+        deadline = time.monotonic() + DEADLINE
+        while urllib.request.urlopen(f"{url}/api/ssao/reference?{query}").status != 200:
+            assert time.monotonic() < deadline, "the reference was not computed in time"
+            time.sleep(0.1)
+        spawned = children(server.pid)
+        assert any("spawn_main" in command for command in spawned.values()), spawned
+        assert any("resource_tracker" in command for command in spawned.values()), spawned
+
+        os.kill(server.pid, signal.SIGKILL)
+        server.wait()
+        # Before leaving the block: server_process then kills the whole process group.
+        deadline = time.monotonic() + END_DEADLINE
+        while left := {pid: command for pid, command in spawned.items() if alive(pid)}:
+            assert time.monotonic() < deadline, f"still running after the server was killed: {left}"
+            time.sleep(0.1)
