@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+import time
 
 import numpy as np
 import pytest
@@ -92,7 +93,7 @@ def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_p
     freed: the answer it gets afterwards must not go into the deleted texture (a GL
     error); the new state asks for the same reference and shows it."""
     page = demo_page.page
-    released = {"done": False}
+    released = {"done": False, "answered": 0}
     # A grey ramp, left to right, with a surface on every pixel.
     ramp = np.linspace(0, 255, SIZE["width"]).round().astype(np.uint8)
     reference = np.empty((SIZE["height"], SIZE["width"], 4), np.uint8)
@@ -103,6 +104,7 @@ def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_p
         body = {"status": "computing", "progress": 0.5}
         if released["done"]:
             body = {"status": "done", "progress": 1, "image": "/api/ssao/reference/test.png", "seconds": 0.1}
+            released["answered"] += 1
         route.fulfill(status=200 if released["done"] else 202, body=json.dumps(body), content_type="application/json")
 
     page.route(re.compile(r"/api/ssao/reference\?"), answer)
@@ -113,7 +115,39 @@ def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_p
     reload(demo_page)
     released["done"] = True
     page.wait_for_function("() => window.demo.info().reference.status === 'done'")
-    page.wait_for_timeout(1000)  # the old poll's next answer (it asks every 400 ms), and what it does with it
+    # The old poll asks once more after its 400 ms pause: that answer, then a frame after it.
+    deadline = time.monotonic() + 30
+    while released["answered"] < 2:
+        assert time.monotonic() < deadline, "the old poll never asked again"
+        page.wait_for_timeout(20)  # lets Playwright dispatch the route's next request
+    page.evaluate("() => window.demo.set({})")
     assert demo_page.gl_error() == 0
     assert not demo_page.problems  # demo.js logs a frame's GL error
     assert np.array_equal(demo_page.snapshot(), reference), "the new state shows the reference"
+
+
+@pytest.mark.dirty_page
+def test_a_shader_that_fails_leaves_no_program_of_its_lesson_behind(demo_page):
+    """A grader's page meets shaders that do not compile: the lesson's other programs,
+    built beside the broken one, are freed with it (web/js/core/program.js: allPrograms)."""
+    demo_page.page.add_init_script(COUNT_GL_OBJECTS)
+    demo_page.open("shadow-mapping", {}, fresh=True, **SIZE)
+    first = demo_page.snapshot()
+    loaded = gl_objects(demo_page)
+    failures = demo_page.page.evaluate(
+        """async (times) => {
+            const { shaderOverrides } = await import("/static/js/core/program.js");
+            shaderOverrides.set("/static/shaders/shadow-lit.frag", "#version 300 es\\nvoid main() { syntax error }");
+            let failures = 0;
+            for (let i = 0; i < times; i++) await window.demo.reload().catch(() => failures++);
+            shaderOverrides.clear();
+            await window.demo.reload();
+            return failures;
+        }""",
+        RELOADS,
+    )
+    assert failures == RELOADS
+    assert gl_objects(demo_page)["live"] == loaded["live"]
+    assert np.array_equal(demo_page.snapshot(), first)
+    demo_page.problems.clear()  # the broken shader's error, shown and logged as it should be
+    assert demo_page.gl_error() == 0

@@ -33,8 +33,12 @@ def type_source(page, text: str) -> None:
     page.locator(".cm-content").click()
     page.keyboard.press("Control+a")
     page.keyboard.insert_text(text)
-    page.wait_for_function("(text) => localStorage.getItem(Object.keys(localStorage)[0]) === text", arg=text)
-    page.wait_for_timeout(900)  # the debounce (400 ms) and the recompile
+    wait_compiled(page, text)
+
+
+def wait_compiled(page, text: str) -> None:
+    """Until the page has recompiled `text` (after its 400 ms debounce) and shown the outcome."""
+    page.wait_for_function("(text) => window.exerciseCompiled === text", arg=text, timeout=60_000)
 
 
 @pytest.mark.dirty_page
@@ -78,7 +82,7 @@ def test_the_exercise_page_draws_the_students_shader_live(demo_page, server_url)
     assert "material.alpha);" in page.locator(".cm-content").inner_text()
     assert (snapshot(page) == lesson_image).all()
     page.locator("#exercise-reset").click()
-    page.wait_for_timeout(900)
+    wait_compiled(page, exercise.starter_source())
     assert "TODO" in page.locator(".cm-content").inner_text()
     assert (snapshot(page) == starter_image).all()
     page.evaluate("() => localStorage.clear()")

@@ -99,9 +99,8 @@ def test_an_uncached_reference_is_computed_aside_then_served_from_the_cache(clie
     assert (body["width"], body["height"], body["radius"], body["rays"]) == (WIDTH, HEIGHT, 0.5, RAYS)
     assert len(body["key"]) == 64
 
-    start = time.perf_counter()  # the computation runs in another process: other requests go on
+    # The computation runs in another process: other requests go on (how fast, the benchmark says).
     assert client.get("/healthz").status_code == 200
-    assert time.perf_counter() - start < 1.0
 
     done = wait_until_done(client, GOOD)
     assert done["key"] == body["key"] and done["image"] == f"/api/ssao/reference/{body['key']}.png"

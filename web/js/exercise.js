@@ -49,6 +49,8 @@ async function recompile(text) {
   } catch (error) {
     showProblems(error);
   }
+  // What the canvas and the list now show: tests wait for it instead of a time.
+  window.exerciseCompiled = text;
 }
 
 // The compiler's and linker's messages: each one of the student's file on its line

@@ -88,6 +88,19 @@ export async function fetchText(url) {
   return response.text();
 }
 
+// Promise.all for a lesson's programs, all or none: when one fails (a student's shader
+// that does not compile), the others that linked are deleted before the error goes on,
+// since a grader's page reloads hundreds of shaders and would keep every one of them.
+export async function allPrograms(gl, pending) {
+  const settled = await Promise.allSettled(pending);
+  const failure = settled.find((result) => result.status === "rejected");
+  if (!failure) return settled.map((result) => result.value);
+  for (const { status, value } of settled) {
+    if (status === "fulfilled" && value?.program) gl.deleteProgram(value.program);
+  }
+  throw failure.reason;
+}
+
 export async function loadProgram(gl, vertexUrl, fragmentUrl) {
   const [vertex, fragment] = await Promise.all([loadShaderSource(vertexUrl), loadShaderSource(fragmentUrl)]);
   return createProgram(gl, vertex, fragment);

@@ -7,7 +7,7 @@ import { mat4, vec3 } from "gl-matrix";
 import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
-import { loadProgram } from "../core/program.js";
+import { allPrograms, loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
@@ -77,7 +77,7 @@ export function reflectionMatrix([Nx, Ny, Nz, d]) {
 // #endregion
 
 export async function init(gl) {
-  const [phong, reflected, flat, mirrorTexture, textureView] = await Promise.all([
+  const [phong, reflected, flat, mirrorTexture, textureView] = await allPrograms(gl, [
     loadPhong(gl),
     loadPhong(gl, "/static/shaders/phong.vert", "/static/shaders/mirror-reflected.frag"),
     // An unlit colour (the shadow-object shader with its matrix left at the identity).

@@ -5,7 +5,7 @@
 import { mat4 } from "gl-matrix";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
-import { loadProgram } from "../core/program.js";
+import { allPrograms, loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
@@ -68,7 +68,7 @@ const lightPosition = (params) => [params.lightX, params.lightY, params.lightZ];
 const lightOf = (params) => ({ position: lightPosition(params), ...LIGHT_COLOURS });
 
 export async function init(gl) {
-  const [phong, flat] = await Promise.all([
+  const [phong, flat] = await allPrograms(gl, [
     loadPhong(gl),
     loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
   ]);

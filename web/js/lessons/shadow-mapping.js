@@ -5,7 +5,7 @@
 import { mat3, mat4, vec3 } from "gl-matrix";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
-import { loadProgram } from "../core/program.js";
+import { allPrograms, loadProgram } from "../core/program.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
@@ -58,7 +58,7 @@ function buildScene(cube, plane, ball) {
 }
 
 export async function init(gl) {
-  const [plain, lit, depth, flat, mapView] = await Promise.all([
+  const [plain, lit, depth, flat, mapView] = await allPrograms(gl, [
     loadPhong(gl),
     loadPhong(gl, "/static/shaders/shadow-lit.vert", "/static/shaders/shadow-lit.frag"),
     loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-depth.frag"),

@@ -9,7 +9,7 @@ import { DemoError } from "../core/errors.js";
 import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
-import { fetchText, loadProgram } from "../core/program.js";
+import { allPrograms, fetchText, loadProgram } from "../core/program.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
 export const SCENE_URL = "/static/scenes/ssao.json";
@@ -90,7 +90,7 @@ export async function init(gl, { redraw }) {
   if (!gl.getExtension("EXT_color_buffer_float")) throw new DemoError("error.extension", { name: "EXT_color_buffer_float" });
   const vertex = "/static/shaders/phong.vert";
   const fullScreen = "/static/shaders/fullscreen.vert";
-  const [sceneText, phong, geometry, lit, occlusion, blur, bufferView] = await Promise.all([
+  const [sceneText, phong, geometry, lit, occlusion, blur, bufferView] = await allPrograms(gl, [
     fetchText(SCENE_URL),
     loadPhong(gl),
     loadPhong(gl, vertex, "/static/shaders/ssao-geometry.frag"),
