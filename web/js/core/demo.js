@@ -13,8 +13,9 @@ const ANIMATION_DEGREES_PER_SECOND = 20;
 
 // The demo contract shared by every lesson (window.demo): ready, params, set(),
 // info(), snapshot(), gl, canvas. A lesson module exports init(gl, { redraw }),
-// draw(gl, state, frame), drawPlain(gl, state, frame), info(state, frame) and
-// optionally views(params) and panelLinks. onFrame(params, info) lets the page follow each frame.
+// dispose(gl, state) (frees what init made), draw(gl, state, frame), drawPlain(gl,
+// state, frame), info(state, frame) and optionally views(params) and panelLinks.
+// onFrame(params, info) lets the page follow each frame.
 //
 // `editable` (an exercise's page, where the student rewrites one shader): a lesson
 // that fails to initialise leaves the demo alive, showing the error on a blank
