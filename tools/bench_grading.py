@@ -8,7 +8,8 @@
   that sees it done (polled every 50 ms);
 - burst: BURST submissions posted at once, mixed over every exercise (the solution, the
   starter and the wrong answers of each, every one a new source, each from its own
-  student), polled every 500 ms like the page, with one and with two graders: from the
+  student), polled as the page polls (every 500 ms, a quarter of a second more for each
+  place ahead, at most 5 s: web/js/exercise.js), with one and with two graders: from the
   first POST to the last result; every solution must score 100;
 - status: the cost of GET /api/submissions/<id> with 10, 100 and 1000 submissions
   pending (a server with no grader, so that they stay pending);
@@ -61,12 +62,18 @@ def post(url: str, exercise: Exercise, source: str) -> str:
     return response.json()["id"]
 
 
-def graded(url: str, exercise: Exercise, source: str, poll: float) -> tuple[float, dict]:
-    """Seconds from the POST to the answer that says done, and the result."""
+def page_poll(answer: dict) -> float:
+    """The exercise page's pause before it asks again (web/js/exercise.js: pollDelay)."""
+    return min(5.0, 0.5 + 0.25 * answer["position"]) if answer["status"] == "queued" else 0.5
+
+
+def graded(url: str, exercise: Exercise, source: str, poll: float | None) -> tuple[float, dict]:
+    """Seconds from the POST to the answer that says done, and the result; polled every
+    `poll` seconds, or as the page polls (None)."""
     start = time.perf_counter()
     status = f"{url}/api/submissions/{post(url, exercise, source)}"
     while (answer := httpx2.get(status, timeout=30).json())["status"] != "done":
-        time.sleep(poll)
+        time.sleep(page_poll(answer) if poll is None else poll)
     return time.perf_counter() - start, answer["result"]
 
 
@@ -91,7 +98,7 @@ def burst(url: str, exercises: list[Exercise], graders: int) -> None:
     submissions = mixed(exercises, BURST, "burst")
     start = time.perf_counter()
     with ThreadPoolExecutor(max_workers=BURST) as pool:
-        outcomes = list(pool.map(lambda item: graded(url, item[0], item[2], 0.5), submissions))
+        outcomes = list(pool.map(lambda item: graded(url, item[0], item[2], None), submissions))
     total = time.perf_counter() - start
     solutions = [result for (_, name, _), (_, result) in zip(submissions, outcomes) if name == "solution"]
     full_marks = sum(result["score"] == 100 for result in solutions)

@@ -208,6 +208,7 @@ class Renderer:
         self._own_playwright = playwright is None
         self._playwright = sync_playwright().start() if playwright is None else playwright
         self._pages: dict[str, Page] = {}  # by lesson
+        self._front: Page | None = None  # the page last brought to the front
         # The solution's slowest configuration on this browser, in seconds, by exercise id.
         self._solution_seconds: dict[str, float] = {}
         # The site's answers by URL (the lesson pages and their files), for every page's load:
@@ -299,6 +300,9 @@ class Renderer:
             page = self.open_page(exercise.lesson, config_query({}, exercise.size))
             page.wait_for_function(LOADED, timeout=PAGE_TIMEOUT * 1000)
             self._pages[exercise.lesson] = page
+        if page is not self._front:  # a page behind another gets its animation frames late (2.7 s against 0.4 s)
+            page.bring_to_front()
+            self._front = page
         return page
 
     def _check_site(self) -> None:

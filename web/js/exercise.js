@@ -144,7 +144,14 @@ const submitButton = document.getElementById("exercise-submit");
 const submitStatus = document.getElementById("exercise-submit-status");
 const submitProgress = document.getElementById("exercise-submit-progress");
 const resultBox = document.getElementById("exercise-result");
+// Polled every half second near the front of the queue, less often further back (each
+// place ahead adds a quarter of a second, up to 5 s): sixty students polling twice a
+// second cost the graders' machine a sixth of its grading speed in a burst.
 const POLL_MS = 500;
+const POLL_MS_PER_PLACE = 250;
+const POLL_MS_MAX = 5000;
+const pollDelay = (body) =>
+  body.status === "queued" ? Math.min(POLL_MS_MAX, POLL_MS + POLL_MS_PER_PLACE * body.position) : POLL_MS;
 
 submitButton.addEventListener("click", async () => {
   submitButton.disabled = true;
@@ -180,7 +187,7 @@ async function followSubmission(id) {
       submitProgress.value = body.progress ?? 0;
       submitStatus.textContent = t("exercise.submit.grading", { percent: Math.round(100 * (body.progress ?? 0)) });
     }
-    await new Promise((resolve) => setTimeout(resolve, POLL_MS));
+    await new Promise((resolve) => setTimeout(resolve, pollDelay(body)));
   }
 }
 
