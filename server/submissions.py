@@ -95,13 +95,14 @@ def client_of(request: Request) -> str:
     return f"address:{request.client.host if request.client else 'unknown'}"
 
 
-def _refused(full: QueueFull) -> HTTPException:
-    """429 for one client's limit, 503 for the whole queue's, each with Retry-After and a message
-    in both languages that the page shows."""
+def _refused(full: QueueFull) -> JSONResponse:
+    """429 for one client's limit, 503 for the whole queue's, each with Retry-After, a message in
+    both languages, and its key and values, which the page shows in its own language."""
     key, status = ("grading.busy-client", 429) if full.reason == "client" else ("grading.busy-queue", 503)
-    texts = both_languages(key).values()
-    detail = " / ".join(text.format(pending=full.pending, seconds=full.retry_after) for text in texts)
-    return HTTPException(status_code=status, detail=detail, headers={"Retry-After": str(full.retry_after)})
+    values = {"pending": full.pending, "seconds": full.retry_after}
+    detail = " / ".join(text.format(**values) for text in both_languages(key).values())
+    return JSONResponse({"detail": detail, "message": {"key": key, "values": values}}, status_code=status,
+                        headers={"Retry-After": str(full.retry_after), "Cache-Control": "no-store"})
 
 
 def _exercise(exercises: dict[str, Exercise], exercise_id: str) -> Exercise:
@@ -144,7 +145,7 @@ def create_router(exercises: dict[str, Exercise], graders: int = 0, site_url: st
         try:
             answer = await asyncio.to_thread(queue.submit, exercise, source, client_of(request))
         except QueueFull as full:
-            raise _refused(full) from None
+            return _refused(full)
         return JSONResponse(answer, status_code=202, headers={"Cache-Control": "no-store"})
 
     @router.get("/api/submissions/{submission_id}")

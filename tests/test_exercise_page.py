@@ -4,6 +4,7 @@ draws the student's shader live, errors land on their line, work survives a relo
 from __future__ import annotations
 
 import base64
+import json
 
 import numpy as np
 import pytest
@@ -117,3 +118,21 @@ def test_submitting_shows_the_queue_then_the_score_and_the_images(demo_page, tmp
         page.wait_for_function("[...document.querySelectorAll('#exercise-result img')].every((i) => i.complete && i.naturalWidth > 0)")
         assert_no_blocking(axe_violations(page))
         page.evaluate("() => localStorage.clear()")
+
+
+@pytest.mark.dirty_page
+def test_a_full_queue_is_said_in_the_pages_language(demo_page, server_url):
+    """The server's 429 (this student has three waiting) shown in Spanish, with when to retry."""
+    page = demo_page.page
+    refusal = {"detail": "…", "message": {"key": "grading.busy-client", "values": {"pending": 3, "seconds": 5}}}
+    page.route(f"**/api/exercises/{EXERCISE}/submissions", lambda route: route.fulfill(
+        status=429, headers={"Retry-After": "5"}, content_type="application/json", body=json.dumps(refusal)))
+    page.goto(f"{server_url}/exercises/{EXERCISE}?{SIZE}")
+    wait_ready(page)
+    page.locator("#exercise-submit").click()
+    status = page.locator("#exercise-submit-status")
+    status.filter(has_text="Ya tienes 3 entregas").wait_for()
+    assert "Ya tienes 3 entregas esperando nota" in status.inner_text() and "unos 5 s" in status.inner_text()
+    assert "You already" not in status.inner_text()
+    assert page.locator("#exercise-submit").is_enabled()
+    demo_page.problems[:] = [problem for problem in demo_page.problems if "status of 429" not in problem]

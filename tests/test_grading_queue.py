@@ -118,6 +118,7 @@ def test_a_client_has_at_most_max_pending_and_is_told_when_to_retry(client, monk
     assert int(refused.headers["retry-after"]) > 0
     detail = refused.json()["detail"]
     assert detail.startswith("Ya tienes 3 entregas esperando nota") and "You already have 3" in detail
+    assert refused.json()["message"] == {"key": "grading.busy-client", "values": {"pending": 3, "seconds": 5}}
     as_student(client, "b" * 32)
     assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
 

@@ -25,6 +25,7 @@ import statistics
 import tempfile
 import time
 import uuid
+from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -102,11 +103,11 @@ def burst(url: str, exercises: list[Exercise], graders: int) -> None:
     total = time.perf_counter() - start
     solutions = [result for (_, name, _), (_, result) in zip(submissions, outcomes) if name == "solution"]
     full_marks = sum(result["score"] == 100 for result in solutions)
-    statuses = statistics.multimode(result["status"] for _, result in outcomes)
+    statuses = Counter(result["status"] for _, result in outcomes)
     print(f"{BURST} at once over {len(exercises)} exercises, {graders} grader{'s' if graders > 1 else ''}: "
           f"all graded in {total:.1f} s ({BURST / total:.2f} per second), the longest wait "
           f"{max(wait for wait, _ in outcomes):.1f} s; solutions scoring 100: {full_marks} of {len(solutions)} "
-          f"(most common status: {', '.join(statuses)})")
+          f"(statuses: {', '.join(f'{status} {count}' for status, count in sorted(statuses.items()))})")
     if full_marks != len(solutions):
         raise SystemExit("a solution did not score 100: " + repr([r for r in solutions if r["score"] != 100]))
 

@@ -163,6 +163,8 @@ submitButton.addEventListener("click", async () => {
       body: JSON.stringify({ source: editor.text() }),
     });
     const body = await response.json().catch(() => ({}));
+    // A full queue (429: this student's, 503: everyone's) says why and when to try again.
+    if (!response.ok && body.message) throw new Error(t(body.message.key, body.message.values));
     if (!response.ok) throw new Error(body.detail ?? `HTTP ${response.status}`);
     await followSubmission(body.id);
   } catch (error) {
