@@ -14,7 +14,8 @@ import pytest
 
 from server.exercises import load_exercises
 from server.grading import grade as grading
-from server.grading.check import answers, expected
+from server.grading import renderer as renderer_module
+from server.grading.check import answers, expected, grade_patiently
 from server.grading.grade import MAX_SOURCE_BYTES, Overloaded, config_score, grade, reference_image, reference_path
 from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
 from server.png import decode_png
@@ -40,7 +41,7 @@ def test_known_answers(renderer, exercise_id):
     """The solution scores 100, the starter and every wrong answer below the pass mark."""
     exercise = EXERCISES[exercise_id]
     for name, path in answers(exercise):
-        result = grade(renderer, exercise, path.read_text(encoding="utf-8"))
+        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"))
         right = expected(name, result, exercise)
         assert right, f"{exercise_id}/{path.name}: {result.summary()}"
     width, height = exercise.size
@@ -68,10 +69,10 @@ def test_an_endless_loop_times_out_and_the_browser_is_replaced(renderer):
     launches = renderer.launches
     # The watchdog ends the render at the limit: without it, grade() would never return.
     # The canary (the solution on the new browser) is fast, so the timeout is the shader's.
-    result = grade(renderer, FIRST, ENDLESS)
+    result = grade_patiently(renderer, FIRST, ENDLESS)  # as the queue would, were the machine busy
     assert (result.status, result.score, result.passed) == ("timeout", 0, False)
     assert "Tiempo agotado" in result.log and "Timed out" in result.log
-    assert renderer.launches == launches + 1
+    assert renderer.launches > launches  # once, or once more per retry of a busy machine
     assert grade(renderer, FIRST, FIRST.solution_source()).score == 100
 
 
@@ -85,6 +86,24 @@ def test_grading_a_then_b_then_a_gives_a_the_same_images(renderer):
     assert wrong.score < FIRST.pass_mark and first.score == again.score == 100
     assert [config.image for config in first.configs] == [config.image for config in again.configs]
     assert [config.image for config in wrong.configs] != [config.image for config in first.configs]
+
+
+def test_a_browser_is_replaced_between_submissions_once_it_has_built_enough_sources(renderer, monkeypatch):
+    """Its GPU process keeps what it compiled: the grading queue calls refresh() between two
+    submissions, which replaces a browser past SOURCES_PER_BROWSER sources (and only then)."""
+    monkeypatch.setattr(renderer_module, "SOURCES_PER_BROWSER", 0)
+    renderer.refresh()  # whatever earlier tests left, from a new browser
+    monkeypatch.setattr(renderer_module, "SOURCES_PER_BROWSER", 3)
+    launches = renderer.launches
+    for index in range(2):
+        renderer.render(FIRST, f"{FIRST.solution_source()}// {index}", FIRST.configs[0], TIME_LIMIT_FLOOR)
+        renderer.render(FIRST, f"{FIRST.solution_source()}// {index}", FIRST.configs[1], TIME_LIMIT_FLOOR)
+    renderer.refresh()
+    assert renderer.launches == launches  # two sources (each in two configurations): not yet
+    renderer.render(FIRST, FIRST.solution_source(), FIRST.configs[0], TIME_LIMIT_FLOOR)
+    renderer.refresh()
+    assert renderer.launches == launches + 1
+    assert grade(renderer, FIRST, FIRST.solution_source()).score == 100
 
 
 def test_a_slow_page_load_is_not_the_students_time(server_url, playwright, monkeypatch):

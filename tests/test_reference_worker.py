@@ -1,4 +1,6 @@
-"""The SSAO reference's worker process ends with the server, even one killed by SIGKILL."""
+"""What the server starts ends with it, even when it is killed by SIGKILL: the SSAO
+reference's worker process and its resource tracker, the graders' Playwright driver and
+their Chromium."""
 
 from __future__ import annotations
 
@@ -9,7 +11,10 @@ import urllib.request
 from pathlib import Path
 from urllib.parse import urlencode
 
+import httpx2
+
 from server.ambient_occlusion import DEFAULT_CAMERA, orbit_camera
+from server.exercises import load_exercises
 from tools.live_server import server_process
 
 # The worker imports numpy before its first job: allow for a slow, busy machine.
@@ -46,6 +51,39 @@ def children(parent: int) -> dict[int, str]:
     return found
 
 
+def descendants(root: int) -> dict[int, str]:
+    found, parents = {}, [root]
+    while parents:
+        grown = {pid: command for parent in parents for pid, command in children(parent).items()}
+        found |= grown
+        parents = list(grown)
+    return found
+
+
+def wait_until_ended(processes: dict[int, str]) -> None:
+    deadline = time.monotonic() + END_DEADLINE
+    while left := {pid: command for pid, command in processes.items() if alive(pid)}:
+        assert time.monotonic() < deadline, f"still running after the server was killed: {left}"
+        time.sleep(0.1)
+
+
+def test_the_graders_browsers_end_with_a_killed_server(tmp_path):
+    exercise = load_exercises()["transparency-alpha"]
+    with server_process(tmp_path, graders=1) as (url, server):
+        submitted = httpx2.post(f"{url}/api/exercises/{exercise.id}/submissions",
+                                json={"source": exercise.solution_source()}, timeout=10).json()
+        deadline = time.monotonic() + DEADLINE
+        while httpx2.get(f"{url}/api/submissions/{submitted['id']}", timeout=10).json()["status"] != "done":
+            assert time.monotonic() < deadline, "the submission was not graded in time"
+            time.sleep(0.1)
+        started = descendants(server.pid)
+        assert any("run-driver" in command for command in started.values()), started
+        assert any("--realismo-grader=" in command for command in started.values()), started
+        os.kill(server.pid, signal.SIGKILL)
+        server.wait()
+        wait_until_ended(started)  # before leaving the block, which kills the process group
+
+
 def test_the_worker_and_the_resource_tracker_end_with_a_killed_server(tmp_path):
     view, projection = orbit_camera(**DEFAULT_CAMERA, aspect=1.0)
     query = urlencode({"view": numbers(view), "projection": numbers(projection), "width": 16, "height": 16,
@@ -63,8 +101,4 @@ def test_the_worker_and_the_resource_tracker_end_with_a_killed_server(tmp_path):
 
         os.kill(server.pid, signal.SIGKILL)
         server.wait()
-        # Before leaving the block: server_process then kills the whole process group.
-        deadline = time.monotonic() + END_DEADLINE
-        while left := {pid: command for pid, command in spawned.items() if alive(pid)}:
-            assert time.monotonic() < deadline, f"still running after the server was killed: {left}"
-            time.sleep(0.1)
+        wait_until_ended(spawned)  # before leaving the block: server_process then kills the process group

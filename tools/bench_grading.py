@@ -129,18 +129,24 @@ def status_cost(exercise: Exercise) -> None:
 
 
 def grader_browsers_pss(server_pid: int) -> int:
-    """Bytes: the PSS of every process under the server whose command line carries a grader's marker."""
-    tree = _descendants(server_pid)
+    """Bytes: the PSS of the graders' browsers (each process under the server whose command
+    line carries a grader's marker) and of every process under them (renderers, GPU)."""
+    marked = [pid for pid in _descendants(server_pid) if b"--realismo-grader=" in _command(pid)]
     total = 0
-    for pid in tree:
+    for pid in set().union(*(_descendants(root) for root in marked)):
         try:
-            if b"--realismo-grader=" not in Path(f"/proc/{pid}/cmdline").read_bytes():
-                continue
             rollup = Path(f"/proc/{pid}/smaps_rollup").read_text()
-        except OSError:
+        except OSError:  # it has just exited
             continue
         total += next(int(line.split()[1]) * 1024 for line in rollup.splitlines() if line.startswith("Pss:"))
     return total
+
+
+def _command(pid: int) -> bytes:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes()
+    except OSError:
+        return b""
 
 
 def _descendants(root: int) -> set[int]:

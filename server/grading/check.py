@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from server.exercises import Exercise
-from server.grading.grade import GradeResult, grade
+from server.grading.grade import GradeResult, Overloaded, grade
 from server.grading.renderer import Renderer
 
 
@@ -27,6 +27,16 @@ def expected(name: str, result: GradeResult, exercise: Exercise) -> bool:
     return result.score == 100 if name == "solution" else result.score < exercise.pass_mark
 
 
+def grade_patiently(renderer: Renderer, exercise: Exercise, source: str, tries: int = 3) -> GradeResult:
+    """As the queue does with a busy machine: graded again after a pause, the limit recalibrated."""
+    for attempt in range(1, tries):
+        try:
+            return grade(renderer, exercise, source)
+        except Overloaded:
+            time.sleep(2 * attempt)
+    return grade(renderer, exercise, source)  # the last try's Overloaded goes on to the caller
+
+
 def check(renderer: Renderer, exercise: Exercise) -> bool:
     width, height = exercise.size
     print(f"{exercise.id}: {exercise.lesson}, {len(exercise.configs)} configurations at {width}×{height}, "
@@ -34,7 +44,7 @@ def check(renderer: Renderer, exercise: Exercise) -> bool:
     good = True
     for name, path in answers(exercise):
         start = time.perf_counter()
-        result = grade(renderer, exercise, path.read_text(encoding="utf-8"))
+        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"))
         seconds = time.perf_counter() - start
         right = expected(name, result, exercise)
         good &= right

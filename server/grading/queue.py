@@ -389,6 +389,7 @@ class GradingQueue:
             def report(progress: float) -> None:
                 self.storage.put_data(f"lease:{submission_id}", self._lease_value(progress))
 
+            self._renderer().refresh()
             renderer = _ProgressRenderer(self._renderer(), source, len(exercise.configs), report)
             try:
                 result = grade(renderer, exercise, source)

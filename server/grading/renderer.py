@@ -55,6 +55,12 @@ TIME_LIMIT_FACTOR = 10.0
 # calibration and the references). Generous: only a broken grader reaches them.
 PAGE_TIMEOUT = 60.0
 DIGEST_INTERVAL = 1.0  # seconds: how soon an edited lesson file reaches the warm pages
+# The GPU process keeps what it compiled of every shader it was given (SwiftShader's and
+# ANGLE's caches): measured, 111 MiB after 10 submissions, 163 MiB after 300, while the
+# pages themselves stay the size of one load. So a browser is replaced between two
+# submissions once it has built this many sources: 2 s of relaunch and calibration in 200
+# gradings, and a grader's memory within 20 % of its first figure.
+SOURCES_PER_BROWSER = 200
 SOLUTION_TIMEOUT = 60.0
 ALLOWED_PREFIXES = ("/static/", "/vendor/")
 # Everything a lesson's image depends on besides the exercise: the lesson code, its
@@ -234,6 +240,8 @@ class Renderer:
         self._pages.clear()
         self._solution_seconds.clear()  # another browser: calibrated again
         self.launches += 1
+        self._sources = 0  # sources swapped into this browser's pages
+        self._running: dict[str, str] = {}  # by lesson: the source its page runs
 
     @property
     def browser_version(self) -> str:
@@ -270,6 +278,9 @@ class Renderer:
         """`source` in place of the exercise's shader, drawn in `config` at the exercise's size.
         The page is loaded first if need be (not counted); the swap has `limit` seconds."""
         page = self.page(exercise)
+        if self._running.get(exercise.lesson) != source:
+            self._sources += 1
+            self._running[exercise.lesson] = source
         width, height = exercise.size
         arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source,
                      "values": {**config, "width": width, "height": height}}
@@ -290,6 +301,12 @@ class Renderer:
         shot = result["shot"]
         rgba = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)
         return Render(image=rgba.reshape(shot["height"], shot["width"], 4), log=None, timed_out=False, seconds=seconds)
+
+    def refresh(self) -> None:
+        """Between two submissions (the grading queue calls it): a browser that has built
+        SOURCES_PER_BROWSER sources is replaced, before it grows any further."""
+        if self._sources >= SOURCES_PER_BROWSER:
+            self._replace_browser()
 
     def page(self, exercise: Exercise) -> Page:
         """The lesson's warm page, loaded with the lesson's own files the first time."""
