@@ -60,11 +60,23 @@ def descendants(root: int) -> dict[int, str]:
     return found
 
 
-def wait_until_ended(processes: dict[int, str]) -> None:
-    deadline = time.monotonic() + END_DEADLINE
-    while left := {pid: command for pid, command in processes.items() if alive(pid)}:
-        assert time.monotonic() < deadline, f"still running after the server was killed: {left}"
+def wait_for(condition, what, seconds: float = DEADLINE) -> None:
+    """Until condition() holds; `what` (a text, or a function giving it) says what did not happen."""
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, what() if callable(what) else what
         time.sleep(0.1)
+
+
+def kill_and_wait(server, processes: dict[int, str]) -> None:
+    """SIGKILL for the server alone, then until every one of `processes` has ended by itself
+    (inside server_process's block, which would kill the whole process group on leaving)."""
+    os.kill(server.pid, signal.SIGKILL)
+    server.wait()
+    def left() -> dict[int, str]:
+        return {pid: command for pid, command in processes.items() if alive(pid)}
+
+    wait_for(lambda: not left(), lambda: f"still running after the server was killed: {left()}", END_DEADLINE)
 
 
 def test_the_graders_browsers_end_with_a_killed_server(tmp_path):
@@ -72,16 +84,12 @@ def test_the_graders_browsers_end_with_a_killed_server(tmp_path):
     with server_process(tmp_path, graders=1) as (url, server):
         submitted = httpx2.post(f"{url}/api/exercises/{exercise.id}/submissions",
                                 json={"source": exercise.solution_source()}, timeout=10).json()
-        deadline = time.monotonic() + DEADLINE
-        while httpx2.get(f"{url}/api/submissions/{submitted['id']}", timeout=10).json()["status"] != "done":
-            assert time.monotonic() < deadline, "the submission was not graded in time"
-            time.sleep(0.1)
+        status = f"{url}/api/submissions/{submitted['id']}"
+        wait_for(lambda: httpx2.get(status, timeout=10).json()["status"] == "done", "not graded in time")
         started = descendants(server.pid)
         assert any("run-driver" in command for command in started.values()), started
         assert any("--realismo-grader=" in command for command in started.values()), started
-        os.kill(server.pid, signal.SIGKILL)
-        server.wait()
-        wait_until_ended(started)  # before leaving the block, which kills the process group
+        kill_and_wait(server, started)
 
 
 def test_the_worker_and_the_resource_tracker_end_with_a_killed_server(tmp_path):
@@ -91,14 +99,9 @@ def test_the_worker_and_the_resource_tracker_end_with_a_killed_server(tmp_path):
     with server_process(tmp_path, graders=0) as (url, server):
         # Until the job is done: the worker is then idle, waiting for the next one, as a
         # server killed between two requests leaves it.
-        deadline = time.monotonic() + DEADLINE
-        while urllib.request.urlopen(f"{url}/api/ssao/reference?{query}").status != 200:
-            assert time.monotonic() < deadline, "the reference was not computed in time"
-            time.sleep(0.1)
+        reference = f"{url}/api/ssao/reference?{query}"
+        wait_for(lambda: urllib.request.urlopen(reference).status == 200, "the reference was not computed in time")
         spawned = children(server.pid)
         assert any("spawn_main" in command for command in spawned.values()), spawned
         assert any("resource_tracker" in command for command in spawned.values()), spawned
-
-        os.kill(server.pid, signal.SIGKILL)
-        server.wait()
-        wait_until_ended(spawned)  # before leaving the block: server_process then kills the process group
+        kill_and_wait(server, spawned)
