@@ -160,6 +160,9 @@ def test_the_status_never_reads_hueys_pending_list(tmp_path, monkeypatch):
 class _QuietRenderer:
     """Stands for a grader's browser in the queue's own thread: grade() is replaced here."""
 
+    def refresh(self) -> None:
+        """A browser that never needs replacing."""
+
 
 def test_an_overloaded_machine_defers_the_submission_without_spending_an_attempt(tmp_path, monkeypatch):
     """grade() raising Overloaded (its canary was slow too) puts the submission back in the
