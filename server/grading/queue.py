@@ -48,6 +48,7 @@ import threading
 import time
 import uuid
 from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -93,6 +94,14 @@ def limit(name: str) -> int:
     """One of LIMITS, read at each use so that a test (or an instructor's restart) can set it."""
     value = os.environ.get(name, "")
     return int(value) if value.isdigit() else LIMITS[name]
+
+
+@dataclass(frozen=True)
+class Open:
+    """An acknowledged submission without a result: whose it is, and its place in the order of arrival."""
+
+    client: str  # "client:<cookie id>" or "address:<ip>"
+    sequence: int
 
 
 class QueueFull(Exception):
@@ -166,7 +175,7 @@ class GradingQueue:
         self.storage = self.huey.storage
         self.site_url: str | None = None
         self._local = threading.local()
-        self._open: dict[str, str] = {}  # acknowledged, not yet done, by id: its client (what the sweep looks at)
+        self._open: dict[str, Open] = {}  # acknowledged, not yet done, by id: what the sweep looks at
         self._open_lock = threading.RLock()  # collect() takes it too, also from submit()
         self._grade_task = self.huey.task(name="grade_submission", retries=MAX_ATTEMPTS, retry_delay=1)(
             self._grade_submission
@@ -193,11 +202,11 @@ class GradingQueue:
     def submit(self, exercise: Exercise, source: str, client: str = "address:local") -> dict:
         """Written to disk, then enqueued: once this returns, the submission cannot be lost.
         `client` is "client:<cookie id>" or "address:<ip>"; raises QueueFull past the limits."""
-        with self._open_lock:
+        with self._open_lock:  # counted at once: two requests of one client cannot both pass
             self._refuse_past_limits(client)
             submission_id = uuid.uuid4().hex
-            self._open[submission_id] = client  # counted at once: two requests of one client cannot both pass
-        sequence = self.storage.incr("sequence")
+            sequence = self.storage.incr("sequence")
+            self._open[submission_id] = Open(client, sequence)
         record = {"id": submission_id, "exercise": exercise.id, "source": source, "submitted": _now_iso(),
                   "client": client, "sequence": sequence}
         try:
@@ -214,7 +223,7 @@ class GradingQueue:
         student who does not poll gets their slots back as soon as the grades exist."""
         if len(self._open) >= limit("REALISMO_MAX_QUEUE"):
             raise QueueFull("queue", len(self._open))
-        mine = [sid for sid, owner in self._open.items() if owner == client]
+        mine = [sid for sid, pending in self._open.items() if pending.client == client]
         pending = sum(1 for sid in mine if not self.collect(sid))
         cap = limit("REALISMO_MAX_PENDING_ADDRESS" if client.startswith("address:") else "REALISMO_MAX_PENDING")
         if pending >= cap:
@@ -229,9 +238,7 @@ class GradingQueue:
 
     def status(self, submission_id: str) -> dict | None:
         """None for an id that was never acknowledged."""
-        try:
-            submitted = json.loads(self.submission_path(submission_id).read_bytes())
-        except FileNotFoundError:
+        if not self.submission_path(submission_id).is_file():
             return None
         record = self._result(submission_id)
         if record is not None:
@@ -239,7 +246,9 @@ class GradingQueue:
         lease = self._lease(submission_id)
         if lease is not None and self._alive(lease):
             return {"id": submission_id, "status": "grading", "progress": lease["progress"]}
-        return {"id": submission_id, "status": "queued", "position": self._position(submitted.get("sequence", 0))}
+        with self._open_lock:
+            pending = self._open.get(submission_id)
+        return {"id": submission_id, "status": "queued", "position": self._position(pending.sequence if pending else 0)}
 
     def _position(self, sequence: int) -> int:
         """How many submissions are ahead in the queue: those acknowledged before this one that no
@@ -278,14 +287,14 @@ class GradingQueue:
         for path in sorted(folder.glob("*.json")) if folder.is_dir() else []:
             if not self.result_path(path.stem).is_file():
                 record = json.loads(path.read_bytes())
-                with self._open_lock:
-                    self._open[path.stem] = record.get("client", "address:local")
+                with self._open_lock:  # a submission from before the limits counts against no one
+                    self._open[path.stem] = Open(record.get("client", "address:local"), record.get("sequence", 0))
         return self.sweep()
 
     def sweep(self) -> int:
         """Re-enqueues the open submissions that no grader has or will pick up; returns how many."""
         with self._open_lock:
-            candidates = sorted(self._open, key=lambda sid: self.submission_path(sid).stat().st_mtime)
+            candidates = sorted(self._open, key=lambda sid: self._open[sid].sequence)
         pending = {task.id for task in [*self.huey.pending(), *self.huey.scheduled()]}  # scheduled: a retry
         enqueued = 0
         for submission_id in candidates:

@@ -37,6 +37,7 @@ import time
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
+from stat import S_ISREG
 from urllib.parse import urlencode, urlsplit
 
 import numpy as np
@@ -54,6 +55,7 @@ TIME_LIMIT_FACTOR = 10.0
 # What is not the student's time: a page's load, and the solution's own renders (the
 # calibration and the references). Generous: only a broken grader reaches them.
 PAGE_TIMEOUT = 60.0
+SOLUTION_TIMEOUT = 60.0
 DIGEST_INTERVAL = 1.0  # seconds: how soon an edited lesson file reaches the warm pages
 # The GPU process keeps what it compiled of every shader it was given (SwiftShader's and
 # ANGLE's caches): measured, 111 MiB after 10 submissions, 163 MiB after 300, while the
@@ -61,7 +63,6 @@ DIGEST_INTERVAL = 1.0  # seconds: how soon an edited lesson file reaches the war
 # submissions once it has built this many sources: 2 s of relaunch and calibration in 200
 # gradings, and a grader's memory within 20 % of its first figure.
 SOURCES_PER_BROWSER = 200
-SOLUTION_TIMEOUT = 60.0
 ALLOWED_PREFIXES = ("/static/", "/vendor/")
 # Everything a lesson's image depends on besides the exercise: the lesson code, its
 # shaders and scenes, the parameters' defaults and the page.
@@ -125,9 +126,13 @@ def route_request(url: str, method: str, origin: str, lesson: str) -> str:
 def site_digest() -> bytes:
     """A hash of RENDER_INPUTS' contents: what a cached response or reference image was made from.
     Hashed again only when a file's size or time changes (a stat of each: 0.3 ms, against 4 ms)."""
-    files = [path for root in RENDER_INPUTS for path in (sorted(root.rglob("*")) if root.is_dir() else [root])
-             if path.is_file()]
-    return _contents_digest(tuple((path, path.stat().st_mtime_ns, path.stat().st_size) for path in files))
+    files = []
+    for root in RENDER_INPUTS:
+        for path in sorted(root.rglob("*")) if root.is_dir() else [root]:
+            info = path.stat()
+            if S_ISREG(info.st_mode):
+                files.append((path, info.st_mtime_ns, info.st_size))
+    return _contents_digest(tuple(files))
 
 
 @functools.lru_cache(maxsize=4)
