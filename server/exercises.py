@@ -14,8 +14,10 @@ the field (ExerciseError), so a class never meets a broken exercise.
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import os
+import random
 import re
 import tomllib
 from dataclasses import dataclass
@@ -31,8 +33,16 @@ METADATA = "exercise.toml"
 EXERCISE_ID = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
 SHADER_SUFFIXES = (".frag", ".vert")
 MIN_CONFIGS = 3  # one image could be hard-coded; three cameras or lights cannot
-MIN_WRONG_ANSWERS = 2
+MIN_WRONG_ANSWERS = 2  # TEMPORARY: 8 once the banks are in
+MIN_RIGHT_ANSWERS = 0  # TEMPORARY: 2
+# Each known answer says, in its first comment line after #version, what it gets wrong
+# (or how it differs from the solution and still is right): `check` prints it.
+VERDICT_LINE = {"wrong": re.compile(r"^// Wrong: (.+)$", re.M), "right": re.compile(r"^// Right: (.+)$", re.M)}
 GRADING_SIZES = range(64, 513)
+IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
+INFO_PATH = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
+INCLUDE = re.compile(r'^[ \t]*// #include "([\w.-]+)"[ \t]*$', re.M)  # as web/js/core/program.js reads it
+UNIFORM = re.compile(r"^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)", re.M)
 
 log = logging.getLogger(__name__)
 
@@ -47,6 +57,30 @@ class ExerciseError(ValueError):
 
 
 @dataclass(frozen=True)
+class Hidden:
+    """Ranges of lesson parameters (a number's or int's (low, high), a choice's options)
+    and a canvas size: each grading draws one configuration from them, seeded by the
+    submission's id, so that its parameters are not known before the submission."""
+
+    ranges: dict[str, tuple]
+    params: dict[str, Param]
+    size: tuple[int, int]
+
+    def draw(self, seed: str) -> dict[str, Any]:
+        generator = random.Random(hashlib.sha256(seed.encode()).digest())
+        config: dict[str, Any] = {}
+        for name, bounds in sorted(self.ranges.items()):
+            param = self.params[name]
+            if param.type in ("number", "int"):
+                steps = round((bounds[1] - bounds[0]) / param.step)
+                value = bounds[0] + generator.randint(0, steps) * param.step
+                config[name] = int(round(value)) if param.type == "int" else round(value, 6)
+            else:
+                config[name] = generator.choice(bounds)
+        return config
+
+
+@dataclass(frozen=True)
 class Exercise:
     id: str
     folder: Path
@@ -56,16 +90,29 @@ class Exercise:
     statement: dict[str, str]
     starter: Path
     solution: Path
-    wrong: tuple[Path, ...]
+    wrong: tuple[Path, ...]  # plausible wrong answers, as students write them: each must fail
+    right: tuple[Path, ...]  # correct rewrites, other than the solution: each must pass
     configs: tuple[dict[str, Any], ...]  # lesson parameters, one image each
     pass_mark: int  # 1..99, out of 100
     size: tuple[int, int]  # the grading canvas
+    # What reaches the student's shader: the lesson's uniforms of these names (a struct's
+    # name stands for its fields), and the exercise's own, name → path in the lesson's info().
+    lesson_uniforms: tuple[str, ...]
+    given_uniforms: dict[str, str]
+    hidden: Hidden  # the configuration drawn at random for every submission
 
     def starter_source(self) -> str:
         return self.starter.read_text(encoding="utf-8")
 
     def solution_source(self) -> str:
         return self.solution.read_text(encoding="utf-8")
+
+    def uniforms(self) -> dict[str, Any]:
+        """As web/js/core/program.js's exerciseUniforms takes them."""
+        return {"lesson": list(self.lesson_uniforms), "given": dict(self.given_uniforms)}
+
+    def hidden_config(self, seed: str) -> dict[str, Any]:
+        return self.hidden.draw(seed)
 
 
 def _languages(path: Path, data: dict, field: str) -> dict[str, str]:
@@ -85,6 +132,25 @@ def _file(path: Path, folder: Path, field: str, name: Any) -> Path:
     if not file.is_file():
         raise ExerciseError(path, field, f"names {name}, which is not in {folder.name}/")
     return file
+
+
+def _answers(path: Path, folder: Path, data: dict, field: str, least: int, suffix: str) -> tuple[Path, ...]:
+    names = data.get(field, [])
+    if not isinstance(names, list) or len(names) < least:
+        raise ExerciseError(path, field, f"needs at least {least} {field} answers (file names)")
+    files = tuple(_file(path, folder, f"{field}[{i}]", name) for i, name in enumerate(names, start=1))
+    for file in files:
+        if file.suffix != suffix or not VERDICT_LINE[field].search(file.read_text(encoding="utf-8")):
+            raise ExerciseError(path, field, f"{file.name} must be a {suffix} file with a line "
+                                             f"«// {field.capitalize()}: …» saying what it is")
+    return files
+
+
+def verdict(answer: Path) -> str:
+    """What a known answer gets wrong, or why it is right: its «// Wrong: …» or «// Right: …» line."""
+    text = answer.read_text(encoding="utf-8")
+    found = VERDICT_LINE["wrong"].search(text) or VERDICT_LINE["right"].search(text)
+    return found.group(1) if found else ""
 
 
 def _param_value(param: Param, value: Any) -> Any:
@@ -122,6 +188,68 @@ def _configs(path: Path, data: dict, lesson: str) -> tuple[dict[str, Any], ...]:
     return tuple(checked)
 
 
+def declared_uniforms(source: str, shader_folder: Path) -> set[str]:
+    """The names of the uniforms a shader declares, its included files' too."""
+    names = set(UNIFORM.findall(source))
+    for included in INCLUDE.findall(source):
+        file = shader_folder / included
+        if file.is_file():
+            names |= set(UNIFORM.findall(file.read_text(encoding="utf-8")))
+    return names
+
+
+def _uniforms(path: Path, data: dict, starter: Path, shader: str) -> tuple[tuple[str, ...], dict[str, str]]:
+    lesson = data.get("lesson_uniforms")
+    if not isinstance(lesson, list) or not lesson or not all(isinstance(n, str) and IDENTIFIER.fullmatch(n) for n in lesson):
+        raise ExerciseError(path, "lesson_uniforms", "must list the names of the lesson's uniforms the shader receives")
+    given = data.get("uniforms", {})
+    if not isinstance(given, dict) or not all(isinstance(v, str) and INFO_PATH.fullmatch(v) for v in given.values()):
+        raise ExerciseError(path, "uniforms", "must be a table of uniform name = \"path.in.the.lesson's.info\"")
+    declared = declared_uniforms(starter.read_text(encoding="utf-8"), (WEB_DIR / shader).parent)
+    for field, names in (("lesson_uniforms", lesson), ("uniforms", list(given))):
+        for name in names:
+            if name not in declared:
+                raise ExerciseError(path, f"{field}.{name}", f"is not a uniform that {starter.name} declares")
+    missing = declared - set(lesson) - set(given)
+    if missing:
+        raise ExerciseError(path, "lesson_uniforms", f"{starter.name} declares {', '.join(sorted(missing))}, "
+                                                     "which neither the lesson nor the exercise gives")
+    if set(lesson) & set(given):
+        raise ExerciseError(path, "uniforms", f"{', '.join(sorted(set(lesson) & set(given)))} given twice")
+    return tuple(lesson), dict(given)
+
+
+def _hidden(path: Path, data: dict, lesson: str) -> Hidden:
+    table = data.get("hidden")
+    if not isinstance(table, dict):
+        raise ExerciseError(path, "hidden", "needs a [hidden] table: the random configuration's ranges and size")
+    table = dict(table)
+    size = _size(path, "hidden.size", table.pop("size", None))
+    params = {param.name: param for param in DEMOS_BY_SLUG[lesson].params}
+    ranges: dict[str, tuple] = {}
+    for name, bounds in table.items():
+        field = f"hidden.{name}"
+        param = params.get(name)
+        if param is None or name in ("width", "height"):
+            raise ExerciseError(path, field, f"is not a parameter of the lesson «{lesson}» the grader may set")
+        if not isinstance(bounds, list) or not bounds or any(_param_value(param, value) is None for value in bounds):
+            raise ExerciseError(path, field, f"must list valid values of {name}, not {bounds!r}")
+        if param.type in ("number", "int"):
+            steps = (bounds[-1] - bounds[0]) / param.step if len(bounds) == 2 else -1
+            if steps <= 0 or abs(steps - round(steps)) > 1e-6:
+                raise ExerciseError(path, field, f"must be [low, high], a whole number of steps ({param.step}) apart")
+        ranges[name] = tuple(bounds)
+    if not ranges:
+        raise ExerciseError(path, "hidden", "must give the range of at least one parameter")
+    return Hidden(ranges=ranges, params=params, size=size)
+
+
+def _size(path: Path, field: str, size: Any) -> tuple[int, int]:
+    if not (isinstance(size, list) and len(size) == 2 and all(isinstance(s, int) and s in GRADING_SIZES for s in size)):
+        raise ExerciseError(path, field, f"must be [width, height] in pixels, each from 64 to 512, not {size!r}")
+    return size[0], size[1]
+
+
 def load_exercise(folder: Path) -> Exercise:
     path = folder / METADATA
     if not EXERCISE_ID.fullmatch(folder.name):
@@ -146,15 +274,14 @@ def load_exercise(folder: Path) -> Exercise:
     solution = _file(path, folder, "solution", data.get("solution"))
     if solution.name != f"solution{suffix}" or starter.suffix != suffix:
         raise ExerciseError(path, "solution", f"the starter and solution{suffix} must be {suffix} files like {shader}")
-    wrong = data.get("wrong")
-    if not isinstance(wrong, list) or len(wrong) < MIN_WRONG_ANSWERS:
-        raise ExerciseError(path, "wrong", f"needs at least {MIN_WRONG_ANSWERS} plausible wrong answers (file names)")
     pass_mark = data.get("pass_mark")
     if not isinstance(pass_mark, int) or isinstance(pass_mark, bool) or not 1 <= pass_mark <= 99:
         raise ExerciseError(path, "pass_mark", f"must be an integer from 1 to 99, not {pass_mark!r}")
-    size = data.get("size", [256, 256])
-    if not (isinstance(size, list) and len(size) == 2 and all(isinstance(s, int) and s in GRADING_SIZES for s in size)):
-        raise ExerciseError(path, "size", f"must be [width, height] in pixels, each from 64 to 512, not {size!r}")
+    size = _size(path, "size", data.get("size", [256, 256]))
+    hidden = _hidden(path, data, lesson)
+    if hidden.size == size:
+        raise ExerciseError(path, "hidden.size", "must differ from «size»: the second size is a test of its own")
+    lesson_uniforms, given_uniforms = _uniforms(path, data, starter, shader)
     return Exercise(
         id=folder.name,
         folder=folder,
@@ -164,10 +291,14 @@ def load_exercise(folder: Path) -> Exercise:
         statement=_languages(path, data, "statement"),
         starter=starter,
         solution=solution,
-        wrong=tuple(_file(path, folder, f"wrong[{i}]", name) for i, name in enumerate(wrong, start=1)),
+        wrong=_answers(path, folder, data, "wrong", MIN_WRONG_ANSWERS, suffix),
+        right=_answers(path, folder, data, "right", MIN_RIGHT_ANSWERS, suffix),
         configs=_configs(path, data, lesson),
         pass_mark=pass_mark,
-        size=(size[0], size[1]),
+        size=size,
+        lesson_uniforms=lesson_uniforms,
+        given_uniforms=given_uniforms,
+        hidden=hidden,
     )
 
 

@@ -68,7 +68,7 @@ def test_the_grader_browser_runs_without_root_and_cannot_read_the_solutions(serv
     renderer = Renderer(server_url, playwright=playwright)
     try:
         # A render, so the browser has its renderer and GPU processes, and right (the sandbox breaks nothing).
-        assert grade(renderer, EXERCISE, EXERCISE.solution_source()).score == 100
+        assert grade(renderer, EXERCISE, EXERCISE.solution_source(), "a-submission").score == 100
         tree = {pid: process(pid) for pid in _process_tree(renderer._marker)}
     finally:
         renderer.close()

@@ -16,12 +16,21 @@ from server.exercises import load_exercises
 from server.grading import grade as grading
 from server.grading import renderer as renderer_module
 from server.grading.check import answers, expected, grade_patiently
-from server.grading.grade import MAX_SOURCE_BYTES, Overloaded, config_score, grade, reference_image, reference_path
+from server.grading.grade import (
+    MAX_SOURCE_BYTES,
+    Overloaded,
+    config_score,
+    grade,
+    listed_reference,
+    reference_image,
+    reference_path,
+)
 from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
 from server.png import decode_png
 
 EXERCISES = load_exercises()
 FIRST = EXERCISES["transparency-alpha"]
+SEED = "a-submission-id"
 # Every fragment loops forever: `x` only grows, so the break never comes (and the
 # result is used, so the compiler cannot drop the loop).
 ENDLESS = FIRST.solution_source().replace(
@@ -41,13 +50,15 @@ def test_known_answers(renderer, exercise_id):
     """The solution scores 100, the starter and every wrong answer below the pass mark."""
     exercise = EXERCISES[exercise_id]
     for name, path in answers(exercise):
-        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"))
+        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"), seed=f"test:{path.name}")
         right = expected(name, result, exercise)
         assert right, f"{exercise_id}/{path.name}: {result.summary()}"
-    width, height = exercise.size
     summary = json.loads(json.dumps(result.summary()))
-    assert [config["params"] for config in summary["configs"]] == list(exercise.configs)
+    # The listed configurations' parameters, then the hidden one's score without them.
+    assert [config.get("params") for config in summary["configs"]] == [*exercise.configs, None]
+    assert summary["configs"][-1]["hidden"] and set(summary["configs"][-1]) == {"hidden", "flip", "score"}
     for config in result.configs:
+        width, height = exercise.hidden.size if config.hidden else exercise.size
         for png in (config.image, config.reference, config.heatmap):
             assert decode_png(png).shape == (height, width, 4)
 
@@ -60,7 +71,7 @@ def test_score_mapping():
 
 def test_a_shader_that_does_not_compile_scores_zero_with_its_log(renderer):
     broken = FIRST.solution_source().replace("material.alpha);", "material.alpha)")
-    result = grade(renderer, FIRST, broken)
+    result = grade(renderer, FIRST, broken, SEED)
     assert (result.status, result.score, result.passed, result.configs) == ("compile-error", 0, False, [])
     assert "phong.frag" in result.log and "syntax error" in result.log
 
@@ -69,20 +80,20 @@ def test_an_endless_loop_times_out_and_the_browser_is_replaced(renderer):
     launches = renderer.launches
     # The watchdog ends the render at the limit: without it, grade() would never return.
     # The canary (the solution on the new browser) is fast, so the timeout is the shader's.
-    result = grade_patiently(renderer, FIRST, ENDLESS)  # as the queue would, were the machine busy
+    result = grade_patiently(renderer, FIRST, ENDLESS, SEED)  # as the queue would, were the machine busy
     assert (result.status, result.score, result.passed) == ("timeout", 0, False)
     assert "Tiempo agotado" in result.log and "Timed out" in result.log
     assert renderer.launches > launches  # once, or once more per retry of a busy machine
-    assert grade(renderer, FIRST, FIRST.solution_source()).score == 100
+    assert grade(renderer, FIRST, FIRST.solution_source(), SEED).score == 100
 
 
 def test_grading_a_then_b_then_a_gives_a_the_same_images(renderer):
     """The warm page is reset by every swap: the override map, the parameters, the size."""
     other = EXERCISES["shadow-lookup"]  # another lesson's page in between, and another source on this one
-    first = grade(renderer, FIRST, FIRST.solution_source())
-    wrong = grade(renderer, FIRST, FIRST.wrong[0].read_text())
-    grade(renderer, other, other.solution_source())
-    again = grade(renderer, FIRST, FIRST.solution_source())
+    first = grade(renderer, FIRST, FIRST.solution_source(), SEED)
+    wrong = grade(renderer, FIRST, FIRST.wrong[0].read_text(), SEED)
+    grade(renderer, other, other.solution_source(), SEED)
+    again = grade(renderer, FIRST, FIRST.solution_source(), SEED)
     assert wrong.score < FIRST.pass_mark and first.score == again.score == 100
     assert [config.image for config in first.configs] == [config.image for config in again.configs]
     assert [config.image for config in wrong.configs] != [config.image for config in first.configs]
@@ -103,7 +114,7 @@ def test_a_browser_is_replaced_between_submissions_once_it_has_built_enough_sour
     renderer.render(FIRST, FIRST.solution_source(), FIRST.configs[0], TIME_LIMIT_FLOOR)
     renderer.refresh()
     assert renderer.launches == launches + 1
-    assert grade(renderer, FIRST, FIRST.solution_source()).score == 100
+    assert grade(renderer, FIRST, FIRST.solution_source(), SEED).score == 100
 
 
 def test_a_slow_page_load_is_not_the_students_time(server_url, playwright, monkeypatch):
@@ -119,7 +130,7 @@ def test_a_slow_page_load_is_not_the_students_time(server_url, playwright, monke
         start = time.perf_counter()
         slow.page(FIRST)
         assert time.perf_counter() - start > TIME_LIMIT_FLOOR  # what is being shown: a load beyond the limit
-        result = grade(slow, FIRST, FIRST.solution_source())
+        result = grade(slow, FIRST, FIRST.solution_source(), SEED)
         assert (result.status, result.score) == ("graded", 100)
         assert slow.launches == 1
     finally:
@@ -145,11 +156,12 @@ class TimedRenderer:
         self.calibrations += 1
         return self.solution
 
-    def render(self, exercise, source, config, limit):
+    def render(self, exercise, source, config, limit, size=None):
         seconds = self.solution if source == exercise.solution_source() else self.student
         if seconds > limit:
             return Render(image=None, log=None, timed_out=True, seconds=limit)
-        image = np.zeros((exercise.size[1], exercise.size[0], 4), np.uint8)
+        width, height = size or exercise.size
+        image = np.zeros((height, width, 4), np.uint8)
         return Render(image=image, log=None, timed_out=False, seconds=seconds)
 
 
@@ -165,12 +177,12 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
     renderer = TimedRenderer(student=100.0, solution=solution_now, calibrated=0.1)
     black = grading.encode_png(np.zeros((FIRST.size[1], FIRST.size[0], 4), np.uint8))
-    monkeypatch.setattr(grading, "reference_images", lambda renderer, exercise: [black] * len(exercise.configs))
+    monkeypatch.setattr(grading, "reference_image", lambda renderer, exercise, config, size: (black, None))
     if outcome == "overloaded":
         with pytest.raises(Overloaded):
-            grade(renderer, FIRST, "// the student's")
+            grade(renderer, FIRST, "// the student's", SEED)
     else:
-        result = grade(renderer, FIRST, "// the student's")
+        result = grade(renderer, FIRST, "// the student's", SEED)
         assert (result.status, result.score) == ("timeout", 0)
     assert renderer.calibrations == 1
 
@@ -241,12 +253,16 @@ def test_the_grader_page_refuses_outside_requests(renderer, server_url):
             page.close()  # the renderer opens another for the next test
 
 
-def test_references_are_cached_on_disk(renderer, tmp_path, monkeypatch):
+def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, tmp_path, monkeypatch):
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
-    png = reference_image(renderer, FIRST, 1)
-    key = grading.reference_key(FIRST, renderer.browser_version)
-    assert reference_path(FIRST, key, 1).read_bytes() == png
-    assert reference_path(FIRST, key, 1).is_relative_to(tmp_path / "exercise-references" / FIRST.id)
+    png = listed_reference(renderer, FIRST, 1)
+    key = grading.reference_key(FIRST, FIRST.configs[1], FIRST.size, renderer.browser_version)
+    assert reference_path(FIRST, key).read_bytes() == png
+    assert reference_path(FIRST, key).is_relative_to(tmp_path / "exercise-references" / FIRST.id)
+    hidden = FIRST.hidden_config(SEED)
+    hidden_png, seconds = reference_image(renderer, FIRST, hidden, FIRST.hidden.size)
+    assert seconds > 0 and decode_png(hidden_png).shape == (FIRST.hidden.size[1], FIRST.hidden.size[0], 4)
+    assert [path.name for path in reference_path(FIRST, key).parent.iterdir()] == [f"{key}.png"]  # not on disk
 
     class NoBrowser:  # the second time, nothing is rendered
         browser_version = renderer.browser_version
@@ -254,6 +270,39 @@ def test_references_are_cached_on_disk(renderer, tmp_path, monkeypatch):
         def render(self, *args):
             raise AssertionError("rendered again")
 
-    assert reference_image(NoBrowser(), FIRST, 1) == png
+    assert listed_reference(NoBrowser(), FIRST, 1) == png
+    assert reference_image(NoBrowser(), FIRST, hidden, FIRST.hidden.size) == (hidden_png, None)
     image = decode_png(png)
     assert image.shape == (FIRST.size[1], FIRST.size[0], 4) and len(np.unique(image.reshape(-1, 4), axis=0)) > 16
+
+
+def test_the_hidden_configuration_is_drawn_from_the_submission_id_within_the_ranges():
+    """The same id draws the same configuration (a deferred grading meets it again), other ids
+    other ones, each value within the exercise's ranges and valid for the lesson."""
+    for exercise in EXERCISES.values():
+        drawn = [exercise.hidden_config(f"id-{index}") for index in range(40)]
+        assert exercise.hidden_config("id-0") == drawn[0]
+        assert len({json.dumps(config, sort_keys=True) for config in drawn}) > 30
+        for config in drawn:
+            assert set(config) == set(exercise.hidden.ranges)
+            for name, value in config.items():
+                bounds = exercise.hidden.ranges[name]
+                param = exercise.hidden.params[name]
+                if param.type in ("number", "int"):
+                    assert bounds[0] <= value <= bounds[1]
+                    assert abs(value / param.step - round(value / param.step)) < 1e-6  # on the slider's steps
+                else:
+                    assert value in bounds
+        assert exercise.hidden.size != exercise.size
+
+
+def test_the_hidden_configuration_is_graded_at_its_own_size(renderer):
+    """A shader right only at the listed size (it reads gl_FragCoord against 256 × 192) fails the
+    hidden configuration alone, drawn at the second size."""
+    at_listed_size = FIRST.solution_source().replace(
+        "material.alpha);", "gl_FragCoord.x < 256.0 && gl_FragCoord.y < 192.0 ? material.alpha : 1.0);")
+    # At 192 × 224 the top rows are above 192: opaque there, so the hidden image differs.
+    result = grade(renderer, FIRST, at_listed_size, SEED)
+    listed, hidden = result.configs[:-1], result.configs[-1]
+    assert [config.score for config in listed] == [100] * len(FIRST.configs)
+    assert hidden.hidden and hidden.score < FIRST.pass_mark and not result.passed

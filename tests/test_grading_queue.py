@@ -174,7 +174,7 @@ def test_an_overloaded_machine_defers_the_submission_without_spending_an_attempt
     outcomes = [Overloaded("the solution took 1.0 s against a limit of 3.0 s"),
                 GradeResult(status="graded", score=100, passed=True, log=None, configs=[])]
 
-    def fake_grade(renderer, exercise, source):
+    def fake_grade(renderer, exercise, source, seed):
         outcome = outcomes.pop(0)
         if isinstance(outcome, Exception):
             raise outcome
@@ -240,14 +240,17 @@ def the_solution_goes_queued_grading_done_with_100(url: str) -> None:
     assert seen >= {"grading", "done"}
     result = answer["result"]
     assert result["status"] == "graded" and result["score"] == 100 and result["passed"] is True
-    assert len(answer["images"]) == len(EXERCISE.configs)
-    width, height = EXERCISE.size
+    assert len(answer["images"]) == len(EXERCISE.configs) + 1  # and the hidden one
+    assert "params" not in result["configs"][-1] and result["configs"][-1]["hidden"]
     for index, images in enumerate(answer["images"]):
+        hidden = index == len(EXERCISE.configs)
+        width, height = EXERCISE.hidden.size if hidden else EXERCISE.size
         pngs = {kind: httpx2.get(url + path, timeout=10) for kind, path in images.items()}
         assert all(response.status_code == 200 for response in pngs.values())
         assert all(decode_png(response.content).shape == (height, width, 4) for response in pngs.values())
-        reference = httpx2.get(f"{url}/api/exercises/{EXERCISE.id}/reference/{index}.png", timeout=60)
-        assert reference.status_code == 200 and reference.content == pngs["reference"].content
+        if not hidden:  # the listed configurations' references are the page's too; the hidden one's is not served
+            reference = httpx2.get(f"{url}/api/exercises/{EXERCISE.id}/reference/{index}.png", timeout=60)
+            assert reference.status_code == 200 and reference.content == pngs["reference"].content
 
 
 def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:

@@ -104,6 +104,35 @@ def test_matrix_is_formula_two_for_random_lights_and_planes(demo_page):
         assert np.allclose(matrix(info["shadowMatrix"]), shadow_matrix([lightX, lightY, lightZ], [0, 1, 0, 0]), atol=1e-5)
 
 
+def test_a_tilted_lowered_floor_is_the_plane_of_m_and_the_image_obeys_the_oracle(demo_page):
+    """floorTiltX, floorTiltZ and floorHeight move the receiver: its plane (every entry of N
+    and d in use) is the floor model's, M is formula (2) for it, and the image is the oracle's."""
+    tilted = {"floorTiltX": 8.0, "floorTiltZ": -10.0, "floorHeight": -0.9, "lightX": 1.5, "lightZ": -1.0}
+    demo_page.open(SLUG, tilted)
+    info = demo_page.info()
+    floor = matrix(next(obj for obj in info["objects"] if obj["name"] == "floor")["model"])
+    tx, tz = np.radians(tilted["floorTiltX"]), np.radians(tilted["floorTiltZ"])
+    normal = np.array([-np.sin(tz), np.cos(tz) * np.cos(tx), np.cos(tz) * np.sin(tx)])
+    assert np.allclose(info["plane"][:3], normal, atol=1e-6)
+    assert np.isclose(info["plane"][3], -normal @ [0, tilted["floorHeight"], 0], atol=1e-6)
+    corners = floor @ np.array([[-0.5, 0, -0.5, 1], [0.5, 0, 0.5, 1], [0.5, 0, -0.5, 1]]).T
+    assert np.abs(normal @ corners[:3] + info["plane"][3]).max() < 1e-5, "the floor lies in the plane"
+    light = info["light"]["position"]
+    assert np.allclose(matrix(info["shadowMatrix"]), shadow_matrix(light, info["plane"]), atol=1e-5)
+    scene, actual, params = state(demo_page)
+    inside = interior(scene)
+    bad, error = worst(render(scene, params), actual, inside)
+    # A handful of single pixels (4 of 20 000 measured), on the edges of the slanted
+    # projections, fall on the other side of a pixel centre than the oracle's exact ones.
+    assert bad <= 8, f"{bad} pixels off by more than {TOLERANCE}/255 (worst {error})"
+    _, shadowed, _ = floor_shadow_masks(scene)
+    assert shadowed.sum() > 500
+    # The horizontal floor's shadows are not these: the oracle of y = 0 rejects the image.
+    flat = Scene({**info, "plane": [0, 1, 0, 0]})
+    add_projective_shadows(flat)
+    assert worst(render(flat, params), actual, inside)[0] > 200
+
+
 def test_info_describes_the_scene(demo_page):
     demo_page.open(SLUG, width=120, height=90)
     info = demo_page.info()

@@ -1,7 +1,9 @@
 """An exercise checked end to end: its known answers graded by the real grader.
 
-The solution must score 100, and the starter and every wrong answer below the pass mark:
-`python -m server.grading check` prints it, and tests/test_grading.py asserts it.
+The solution must score 100, every correct rewrite at least the pass mark, the starter
+and every wrong answer below it, and the margin (the lowest right score less the highest
+wrong one) must be MIN_MARGIN at least: `python -m server.grading check` prints it, and
+tests/test_grading.py asserts it.
 """
 
 from __future__ import annotations
@@ -9,47 +11,72 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from server.exercises import Exercise
+from server.exercises import Exercise, verdict
 from server.grading.grade import GradeResult, Overloaded, grade
 from server.grading.renderer import Renderer
 
 
+MIN_MARGIN = 30  # points between the lowest right score and the highest wrong one
+
+
 def answers(exercise: Exercise) -> list[tuple[str, Path]]:
-    """Every known answer of the exercise, the solution first."""
-    wrong = [(path.stem, path) for path in exercise.wrong]
-    return [("solution", exercise.solution), ("starter", exercise.starter), *wrong]
+    """Every known answer of the exercise: the solution, the correct rewrites, the starter, the wrong ones."""
+    return [("solution", exercise.solution), *((path.stem, path) for path in exercise.right),
+            ("starter", exercise.starter), *((path.stem, path) for path in exercise.wrong)]
+
+
+def is_right(name: str) -> bool:
+    return name == "solution" or name.startswith("right-")
 
 
 def expected(name: str, result: GradeResult, exercise: Exercise) -> bool:
     """A known answer that does not compile or draw calibrates nothing: each one must be graded."""
     if result.status != "graded":
         return False
-    return result.score == 100 if name == "solution" else result.score < exercise.pass_mark
+    if name == "solution":
+        return result.score == 100
+    return result.score >= exercise.pass_mark if is_right(name) else result.score < exercise.pass_mark
 
 
-def grade_patiently(renderer: Renderer, exercise: Exercise, source: str, tries: int = 3) -> GradeResult:
+def margin(scores: dict[str, int]) -> tuple[int, int]:
+    """The lowest score of a right answer and the highest of a wrong one."""
+    return (min(score for name, score in scores.items() if is_right(name)),
+            max(score for name, score in scores.items() if not is_right(name)))
+
+
+def grade_patiently(renderer: Renderer, exercise: Exercise, source: str, seed: str, tries: int = 3) -> GradeResult:
     """As the queue does with a busy machine: graded again after a pause, the limit recalibrated."""
     for attempt in range(1, tries):
         try:
-            return grade(renderer, exercise, source)
+            return grade(renderer, exercise, source, seed)
         except Overloaded:
             time.sleep(2 * attempt)
-    return grade(renderer, exercise, source)  # the last try's Overloaded goes on to the caller
+    return grade(renderer, exercise, source, seed)  # the last try's Overloaded goes on to the caller
 
 
 def check(renderer: Renderer, exercise: Exercise) -> bool:
     width, height = exercise.size
-    print(f"{exercise.id}: {exercise.lesson}, {len(exercise.configs)} configurations at {width}×{height}, "
-          f"pass mark {exercise.pass_mark}")
+    hidden_width, hidden_height = exercise.hidden.size
+    print(f"{exercise.id}: {exercise.lesson}, {len(exercise.configs)} configurations at {width}×{height} and [h] one "
+          f"drawn at random at {hidden_width}×{hidden_height}, pass mark {exercise.pass_mark}")
     good = True
+    scores = {}
     for name, path in answers(exercise):
         start = time.perf_counter()
-        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"))
+        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"), seed=f"check:{name}")
         seconds = time.perf_counter() - start
         right = expected(name, result, exercise)
+        scores[name] = result.score
         good &= right
-        configs = "  ".join(f"[{i}] FLIP {c.flip:.4f} → {c.score:5.1f}" for i, c in enumerate(result.configs, 1))
-        verdict = "ok" if right else "WRONG: the solution must score 100, other answers be graded under the pass mark"
+        configs = "  ".join(f"[{'h' if c.hidden else i}] FLIP {c.flip:.4f} → {c.score:5.1f}"
+                            for i, c in enumerate(result.configs, 1))
+        judged = "ok" if right else "WRONG: the solution must score 100, right answers pass, others fail"
         shown = configs or result.log
-        print(f"  {name:<22} {result.status:<13} {result.score:>3}  {shown}  ({seconds:.2f} s)  {verdict}")
+        print(f"  {name:<22} {result.status:<13} {result.score:>3}  {shown}  ({seconds:.2f} s)  {judged}")
+        if path not in (exercise.solution, exercise.starter):
+            print(f"  {'':<22} {verdict(path)}")
+    lowest_right, highest_wrong = margin(scores)
+    good &= lowest_right - highest_wrong >= MIN_MARGIN
+    print(f"  lowest right {lowest_right}, highest wrong {highest_wrong}: margin {lowest_right - highest_wrong} "
+          f"(at least {MIN_MARGIN})")
     return good

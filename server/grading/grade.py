@@ -36,6 +36,7 @@ import functools
 import hashlib
 import json
 import os
+from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -74,6 +75,11 @@ class ConfigResult:
     image: bytes  # PNGs: the student's render, the solution's, and the FLIP error map (magma)
     reference: bytes
     heatmap: bytes
+    hidden: bool = False  # the configuration drawn at random: its parameters are not shown
+
+    def summary(self) -> dict:
+        shown = {"hidden": True} if self.hidden else {"params": self.params}
+        return {**shown, "flip": round(self.flip, 6), "score": round(self.score, 2)}
 
 
 @dataclass
@@ -82,12 +88,28 @@ class GradeResult:
     score: int  # 0..100
     passed: bool
     log: str | None  # compile log, or the timeout message
-    configs: list[ConfigResult]
+    configs: list[ConfigResult]  # the exercise's configurations in order, then the hidden one
 
     def summary(self) -> dict:
-        """JSON-able, without the PNG bytes."""
-        configs = [{"params": c.params, "flip": round(c.flip, 6), "score": round(c.score, 2)} for c in self.configs]
+        """JSON-able, without the PNG bytes, and without the hidden configuration's parameters."""
+        configs = [config.summary() for config in self.configs]
         return {"status": self.status, "score": self.score, "passed": self.passed, "log": self.log, "configs": configs}
+
+
+@dataclass(frozen=True)
+class Graded:
+    """One image a submission is graded on: a configuration at a canvas size."""
+
+    config: dict
+    size: tuple[int, int]
+    hidden: bool
+
+
+def graded_images(exercise: Exercise, seed: str) -> list[Graded]:
+    """The exercise's configurations at its size, then the one drawn for `seed` (the
+    submission's id) at the second size."""
+    listed = [Graded(dict(config), exercise.size, False) for config in exercise.configs]
+    return [*listed, Graded(exercise.hidden_config(seed), exercise.hidden.size, True)]
 
 
 def config_score(flip: float) -> float:
@@ -129,63 +151,89 @@ def _message(key: str, **values: object) -> str:
     return " / ".join(text.format(**values) for text in both_languages(key).values())
 
 
-def grade(renderer: Renderer, exercise: Exercise, source: str, floor: float = TIME_LIMIT_FLOOR) -> GradeResult:
-    """Raises Overloaded when the student's shader ran out of time only because the machine
+def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
+          floor: float = TIME_LIMIT_FLOOR) -> GradeResult:
+    """`seed` draws the hidden configuration (the queue gives the submission's id).
+    Raises Overloaded when the student's shader ran out of time only because the machine
     is busy: the canary, the solution rendered again on the new browser, was slow too."""
     if len(source.encode("utf-8")) > MAX_SOURCE_BYTES:
         return _failed("too-large", _message("grading.too-large", limit=MAX_SOURCE_BYTES // 1024))
-    references = reference_images(renderer, exercise)
-    limit = renderer.time_limit(exercise, floor)
+    images = graded_images(exercise, seed)
+    references = [reference_image(renderer, exercise, image.config, image.size) for image in images]
+    listed_limit = renderer.time_limit(exercise, floor)
     # Each configuration is compared in another thread while the browser draws the next one.
     with ThreadPoolExecutor(max_workers=1) as comparing:
         scored = []
-        for config, reference in zip(exercise.configs, references):
-            render = renderer.render(exercise, source, config, limit)
+        for image, (reference, solution_seconds) in zip(images, references):
+            # The hidden configuration was not calibrated: the solution's own render of it
+            # (when it was not cached) may give it a longer limit, never a shorter one.
+            limit = max(listed_limit, TIME_LIMIT_FACTOR * (solution_seconds or 0.0))
+            render = renderer.render(exercise, source, image.config, limit, image.size)
             if render.timed_out:
                 canary = renderer.calibrate(exercise)
-                if TIME_LIMIT_FACTOR * canary > CANARY_TOLERANCE * limit:
-                    raise Overloaded(f"the solution took {canary:.2f} s against a limit of {limit:.2f} s")
+                if TIME_LIMIT_FACTOR * canary > CANARY_TOLERANCE * listed_limit:
+                    raise Overloaded(f"the solution took {canary:.2f} s against a limit of {listed_limit:.2f} s")
                 return _failed("timeout", _message("grading.timeout", seconds=f"{limit:.1f}"))
             if render.image is None:
                 return _failed("compile-error", render.log)
-            scored.append(comparing.submit(_scored, config, reference, render.image))
+            scored.append(comparing.submit(_scored, image, reference, render.image))
         configs = [future.result() for future in scored]
     score = round(min(config.score for config in configs))
     return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
 
 
-def _scored(config: dict, reference: bytes, image: np.ndarray) -> ConfigResult:
-    flip, heatmap = compare(decode_png(reference), image)
-    return ConfigResult(dict(config), flip, config_score(flip), encode_png(image), reference, encode_png(heatmap))
+def _scored(image: Graded, reference: bytes, render: np.ndarray) -> ConfigResult:
+    flip, heatmap = compare(decode_png(reference), render)
+    return ConfigResult(dict(image.config), flip, config_score(flip), encode_png(render), reference,
+                        encode_png(heatmap), image.hidden)
 
 
-def reference_key(exercise: Exercise, browser_version: str) -> str:
-    """A content hash of everything the solution's images depend on: an edited lesson,
-    solution or configuration, or another Chromium, is another key, never a stale image."""
-    described = json.dumps({"configs": exercise.configs, "size": exercise.size, "lesson": exercise.lesson,
-                            "shader": exercise.shader, "browser": browser_version}, sort_keys=True)
+def reference_key(exercise: Exercise, config: dict, size: tuple[int, int], browser_version: str) -> str:
+    """A content hash of everything the solution's image depends on: an edited lesson,
+    solution, configuration or binding of uniforms, or another Chromium, is another key,
+    never a stale image."""
+    described = json.dumps({"config": config, "size": list(size), "lesson": exercise.lesson, "shader": exercise.shader,
+                            "uniforms": exercise.uniforms(), "browser": browser_version}, sort_keys=True)
     digest = hashlib.sha256(site_digest() + exercise.solution.read_bytes() + described.encode())
     return digest.hexdigest()[:32]
 
 
-def reference_path(exercise: Exercise, key: str, index: int) -> Path:
-    return data_dir() / "exercise-references" / exercise.id / f"{key}-{index}.png"
+def reference_path(exercise: Exercise, key: str) -> Path:
+    return data_dir() / "exercise-references" / exercise.id / f"{key}.png"
 
 
-def reference_images(renderer: Renderer, exercise: Exercise) -> list[bytes]:
-    key = reference_key(exercise, renderer.browser_version)
-    return [reference_image(renderer, exercise, index, key) for index in range(len(exercise.configs))]
+# The hidden configurations' references, by key: one per submission, so they are kept in
+# memory (for a submission graded again after a deferral), not on disk; the result keeps
+# its own copy of the PNG.
+HIDDEN_REFERENCES = 32
+_hidden_references: OrderedDict[str, bytes] = OrderedDict()
 
 
-def reference_image(renderer: Renderer, exercise: Exercise, index: int, key: str | None = None) -> bytes:
-    """The PNG of the solution in configuration `index`, cached on disk (REALISMO_DATA)."""
-    path = reference_path(exercise, key or reference_key(exercise, renderer.browser_version), index)
-    if path.is_file():
-        return path.read_bytes()
-    render = renderer.render(exercise, exercise.solution_source(), exercise.configs[index], SOLUTION_TIMEOUT)
+def listed_reference(renderer: Renderer, exercise: Exercise, index: int) -> bytes:
+    """The PNG of the solution in the exercise's configuration `index`, cached on disk (REALISMO_DATA)."""
+    return reference_image(renderer, exercise, dict(exercise.configs[index]), exercise.size)[0]
+
+
+def reference_image(renderer: Renderer, exercise: Exercise, config: dict, size: tuple[int, int]) -> tuple[bytes, float | None]:
+    """The solution's PNG in `config` at `size`, and the seconds its render took (None when
+    it came from a cache). A listed configuration's is kept on disk, another's in memory."""
+    key = reference_key(exercise, config, size, renderer.browser_version)
+    listed = config in exercise.configs and tuple(size) == exercise.size
+    path = reference_path(exercise, key)
+    if listed and path.is_file():
+        return path.read_bytes(), None
+    if not listed and key in _hidden_references:
+        _hidden_references.move_to_end(key)
+        return _hidden_references[key], None
+    render = renderer.render(exercise, exercise.solution_source(), config, SOLUTION_TIMEOUT, size)
     if render.image is None:
         problem = "timed out" if render.timed_out else render.log
-        raise RuntimeError(f"the solution of {exercise.id} does not render in configuration {index + 1}: {problem}")
+        raise RuntimeError(f"the solution of {exercise.id} does not render in {config} at {size}: {problem}")
     png = encode_png(render.image)
-    write_atomically(path, png)
-    return png
+    if listed:
+        write_atomically(path, png)
+    else:
+        _hidden_references[key] = png
+        while len(_hidden_references) > HIDDEN_REFERENCES:
+            _hidden_references.popitem(last=False)
+    return png, render.seconds

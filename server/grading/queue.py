@@ -59,7 +59,7 @@ from huey.constants import EmptyData
 from huey.consumer import Consumer
 
 from server.exercises import Exercise
-from server.grading.grade import GradeResult, Overloaded, grade, reference_image
+from server.grading.grade import GradeResult, Overloaded, grade, graded_images, listed_reference
 from server.grading.renderer import Render, Renderer
 from server.reference_jobs import data_dir, write_atomically
 
@@ -399,9 +399,9 @@ class GradingQueue:
                 self.storage.put_data(f"lease:{submission_id}", self._lease_value(progress))
 
             self._renderer().refresh()
-            renderer = _ProgressRenderer(self._renderer(), source, len(exercise.configs), report)
+            renderer = _ProgressRenderer(self._renderer(), source, len(graded_images(exercise, submission_id)), report)
             try:
-                result = grade(renderer, exercise, source)
+                result = grade(renderer, exercise, source, seed=submission_id)
             except Overloaded as overload:
                 self._defer(submission_id, exercise_id, source, str(overload))
                 return
@@ -447,7 +447,7 @@ class GradingQueue:
         self.storage.put_if_empty(f"result:{submission_id}", json.dumps(stored).encode())
 
     def _reference_image(self, exercise_id: str, index: int) -> bytes:
-        return reference_image(self._renderer(), self.exercises[exercise_id], index)
+        return listed_reference(self._renderer(), self.exercises[exercise_id], index)
 
 
 def _failure(log: str) -> dict:

@@ -78,20 +78,24 @@ LOADED = """() => {
 }"""
 
 # A submission swapped into a loaded page: the override map holds its source alone, the
+# exercise's uniforms are bound (which of the lesson's reach it, and its own), the
 # lesson is initialised again with it (unless the page already runs exactly it), and every
 # parameter is set at once, the schema's defaults first, as a load from the URL would give
 # them. A shader that does not compile or link, or a frame that fails, shows its error; a
 # value the lesson refuses (not the student's doing) throws.
-SWAP_SNAPSHOT = """async ({ shaderUrl, source, values }) => {
-    const { shaderOverrides } = await import("/static/js/core/program.js");
+SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
+    const { exerciseUniforms, shaderOverrides } = await import("/static/js/core/program.js");
     const demo = window.demo;
     const box = document.getElementById("demo-error");
-    const running = shaderOverrides.size === 1 && shaderOverrides.get(shaderUrl) === source;
+    const binding = JSON.stringify(uniforms);
+    const running = shaderOverrides.size === 1 && shaderOverrides.get(shaderUrl) === source
+        && JSON.stringify(exerciseUniforms) === binding;
     const schema = JSON.parse(document.getElementById("page-data").textContent).demo.params;
     try {
         if (!running || demo.error || !box.hidden) {
             shaderOverrides.clear();
             shaderOverrides.set(shaderUrl, source);
+            Object.assign(exerciseUniforms, JSON.parse(binding));
             await demo.reload();
         }
         await demo.set({ ...Object.fromEntries(schema.map((param) => [param.name, param.default])), ...values });
@@ -246,7 +250,7 @@ class Renderer:
         self._solution_seconds.clear()  # another browser: calibrated again
         self.launches += 1
         self._sources = 0  # sources swapped into this browser's pages
-        self._running: dict[str, str] = {}  # by lesson: the source its page runs
+        self._running: dict[str, tuple[str, str]] = {}  # by lesson: the exercise and source its page runs
 
     @property
     def browser_version(self) -> str:
@@ -279,15 +283,16 @@ class Renderer:
             raise RuntimeError(f"the solution of {exercise.id} does not render in configuration {index + 1}: {problem}")
         return render
 
-    def render(self, exercise: Exercise, source: str, config: dict, limit: float) -> Render:
-        """`source` in place of the exercise's shader, drawn in `config` at the exercise's size.
-        The page is loaded first if need be (not counted); the swap has `limit` seconds."""
+    def render(self, exercise: Exercise, source: str, config: dict, limit: float,
+               size: tuple[int, int] | None = None) -> Render:
+        """`source` in place of the exercise's shader, drawn in `config` at `size` (by default
+        the exercise's). The page is loaded first if need be (not counted); the swap has `limit` seconds."""
         page = self.page(exercise)
-        if self._running.get(exercise.lesson) != source:
+        if self._running.get(exercise.lesson) != (exercise.id, source):
             self._sources += 1
-            self._running[exercise.lesson] = source
-        width, height = exercise.size
-        arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source,
+            self._running[exercise.lesson] = (exercise.id, source)
+        width, height = size or exercise.size
+        arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source, "uniforms": exercise.uniforms(),
                      "values": {**config, "width": width, "height": height}}
         watchdog = _Watchdog(limit, self._marker)
         start = time.perf_counter()

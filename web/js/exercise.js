@@ -4,7 +4,7 @@
 import { createGlslEditor } from "/vendor/editor/codemirror.mjs";
 import { runDemo } from "./core/demo.js";
 import { createTranslator } from "./core/i18n.js";
-import { shaderOverrides } from "./core/program.js";
+import { exerciseUniforms, shaderOverrides } from "./core/program.js";
 import { followStage, stageElements } from "./stage.js";
 
 const RECOMPILE_DELAY_MS = 400; // after the last keystroke
@@ -18,6 +18,7 @@ const shaderUrl = `/static/${exercise.shader}`;
 const storageKey = `realismo-visual:exercise:${exercise.id}`;
 const initial = localStorage.getItem(storageKey) ?? exercise.starter;
 shaderOverrides.set(shaderUrl, initial);
+Object.assign(exerciseUniforms, exercise.uniforms); // what reaches the student's shader, as in the grader
 
 const lesson = await import(`./lessons/${pageData.slug}.js`);
 const follow = (params, info) => followStage(pageData, lesson, t, params, info);
@@ -207,7 +208,10 @@ function showResult({ result, images }) {
     const figure = document.createElement("figure");
     figure.className = "graded-config";
     const heading = document.createElement("figcaption");
-    heading.textContent = t("exercise.submit.config", { index: index + 1, score: Math.round(config.score), flip: config.flip.toFixed(4) });
+    // The hidden configuration shows its images and score, never its parameters.
+    const [width, height] = config.hidden ? exercise.hiddenSize : exercise.size;
+    const name = config.hidden ? t("exercise.submit.hidden", { width, height }) : t("exercise.submit.listed", { index: index + 1 });
+    heading.textContent = t("exercise.submit.config", { config: name, score: Math.round(config.score), flip: config.flip.toFixed(4) });
     figure.append(heading);
     // An old result whose PNGs were pruned (`python -m server.admin prune`) keeps only its scores.
     if (!images[index]) {
@@ -218,9 +222,9 @@ function showResult({ result, images }) {
       for (const kind of ["image", "reference", "heatmap"]) {
         const image = document.createElement("img");
         image.src = images[index][kind];
-        image.alt = t(`exercise.submit.${kind}`, { index: index + 1 });
-        image.width = gradingWidth;
-        image.height = gradingHeight;
+        image.alt = t(`exercise.submit.${kind}`, { config: name });
+        image.width = width;
+        image.height = height;
         figure.append(image);
       }
     }

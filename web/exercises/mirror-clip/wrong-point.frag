@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: tests the reflected point (worldPosition) against the plane, not the real one (original).
 precision highp float;
 // The reflected scene, for both mirror methods: the course's Phong plus a clip plane.
 // `reflection` takes a fragment back to where it comes from in the real scene: the

@@ -8,7 +8,6 @@ uniform mat4 viewMatrix;
 uniform mat4 modelMatrix;
 uniform vec3 lightPosition; // L_P, in world space
 uniform vec4 plane;         // (N_x, N_y, N_z, d): the plane N·x + d = 0
-uniform bool projected;     // false for an ordinary object (the light's marker)
 
 layout(location = 0) in vec3 vertexPosition;
 
@@ -19,6 +18,5 @@ mat4 shadowMatrix(vec3 light, vec4 plane) {
 }
 
 void main() {
-  mat4 M = projected ? shadowMatrix(lightPosition, plane) : mat4(1.0);
-  gl_Position = projectionMatrix * viewMatrix * M * modelMatrix * vec4(vertexPosition, 1.0);
+  gl_Position = projectionMatrix * viewMatrix * shadowMatrix(lightPosition, plane) * modelMatrix * vec4(vertexPosition, 1.0);
 }

@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: the bottom row is +N, not -N: w has the wrong sign and the shadow flips through the light.
 // The objeto sombra: each caster vertex goes model → M → view → projection, where M
 // is the shadow matrix of formula (2): it flattens the vertex onto the receiving plane
 // along the line from the light. Here the shader builds M itself.
@@ -8,7 +9,6 @@ uniform mat4 viewMatrix;
 uniform mat4 modelMatrix;
 uniform vec3 lightPosition; // L_P, in world space
 uniform vec4 plane;         // (N_x, N_y, N_z, d): the plane N·x + d = 0
-uniform bool projected;     // false for an ordinary object (the light's marker)
 
 layout(location = 0) in vec3 vertexPosition;
 
@@ -26,6 +26,5 @@ mat4 shadowMatrix(vec3 light, vec4 plane) {
 }
 
 void main() {
-  mat4 M = projected ? shadowMatrix(lightPosition, plane) : mat4(1.0);
-  gl_Position = projectionMatrix * viewMatrix * M * modelMatrix * vec4(vertexPosition, 1.0);
+  gl_Position = projectionMatrix * viewMatrix * shadowMatrix(lightPosition, plane) * modelMatrix * vec4(vertexPosition, 1.0);
 }

@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: moves the reference depth away from the light (+bias): more acne, not less.
 precision highp float;
 // Shadow mapping, pass 2: the course's Phong with the light attenuated by the shadow map.
 

@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: no bias at all: shadow acne on every lit surface.
 precision highp float;
 // Shadow mapping, pass 2: the course's Phong with the light attenuated by the shadow map.
 

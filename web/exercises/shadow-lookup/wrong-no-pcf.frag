@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: one lookup at the fragment's own texel: the loop's average is thrown away (no PCF).
 precision highp float;
 // Shadow mapping, pass 2: the course's Phong with the light attenuated by the shadow map.
 

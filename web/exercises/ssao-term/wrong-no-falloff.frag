@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: leaves out 1/(1 + d): far neighbours occlude as much as near ones.
 precision highp float;
 // SSAO pass 2: each pixel's occlusion from `samples` neighbours chosen at random
 // (the lecture): a neighbour q seen from the pixel's point p, with n the pixel's

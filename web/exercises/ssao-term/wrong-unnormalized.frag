@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: dot(n, q - p) without normalizing the vector: the term grows with distance.
 precision highp float;
 // SSAO pass 2: each pixel's occlusion from `samples` neighbours chosen at random
 // (the lecture): a neighbour q seen from the pixel's point p, with n the pixel's

@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: a constant alpha of 0.5 for every object instead of the material's.
 precision highp float;
 // Per-fragment Phong; the model itself (material, light, checkerboard) is in
 // phong-light.glsl, shared with the shadow-mapping lesson.

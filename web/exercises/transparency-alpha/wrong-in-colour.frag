@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: multiplies the colour by alpha and writes 1: premultiplied, but opaque.
 precision highp float;
 // Per-fragment Phong; the model itself (material, light, checkerboard) is in
 // phong-light.glsl, shared with the shadow-mapping lesson.

@@ -1,4 +1,5 @@
 #version 300 es
+// Wrong: 1 - alpha: alpha taken as transparency, not opacity.
 precision highp float;
 // Per-fragment Phong; the model itself (material, light, checkerboard) is in
 // phong-light.glsl, shared with the shadow-mapping lesson.

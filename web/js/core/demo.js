@@ -6,6 +6,7 @@ import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
 import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
+import { setGivenUniforms } from "./program.js";
 import { readImage } from "./snapshot.js";
 
 const ASPECT = 2 / 3; // height / width of a canvas that fits the page
@@ -80,6 +81,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     for (const frame of frames) {
       gl.viewport(...frame.viewport);
       gl.scissor(...frame.viewport);
+      setGivenUniforms(gl, () => lesson.info(state, frame));
       lesson.draw(gl, state, frame);
     }
     gl.disable(gl.SCISSOR_TEST);

@@ -64,17 +64,86 @@ export function createProgram(gl, vertex, fragment) {
     throw new DemoError("error.link", { file: `${vertex.file} + ${fragment.file}` }, log.trim());
   }
   if (log.trim()) console.error(`[shader] ${vertex.file} + ${fragment.file}: ${log.trim()}`);
-  return { program, uniforms: uniformLocations(gl, program) };
+  if (!vertex.overridden && !fragment.overridden) return { program, uniforms: uniformLocations(gl, program) };
+  // The lesson's own stage beside the student's keeps every uniform it declares.
+  const lessonStage = vertex.overridden ? fragment : vertex;
+  const allowed = exerciseUniforms.lesson && [...exerciseUniforms.lesson, ...declaredUniforms(lessonStage.source)];
+  exercisePrograms.add({ program, given: givenUniforms(gl, program) });
+  return { program, uniforms: uniformLocations(gl, program, allowed) };
 }
 
-function uniformLocations(gl, program) {
+const UNIFORM = /^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)/gm;
+const declaredUniforms = (source) => Array.from(source.matchAll(UNIFORM), (match) => match[1]);
+
+// name → location of the program's active uniforms; with `allowed` (an exercise's
+// list), only those whose name, or struct's name, is in it.
+function uniformLocations(gl, program, allowed = null) {
   const locations = {};
   const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
   for (let i = 0; i < count; i++) {
     const { name } = gl.getActiveUniform(program, i);
-    locations[name.replace(/\[0\]$/, "")] = gl.getUniformLocation(program, name);
+    const bare = name.replace(/\[0\]$/, "");
+    if (allowed && !allowed.includes(bare) && !allowed.includes(bare.split(".")[0])) continue;
+    locations[bare] = gl.getUniformLocation(program, name);
   }
   return locations;
+}
+
+// What an exercise's page (web/js/exercise.js) and the grader set before the lesson
+// compiles the student's shader: `lesson`, the names of the lesson's uniforms that
+// reach it (null: all of them, for a page that only tries out a shader) (a struct's name stands for its fields; the lesson's calls for any other
+// name go nowhere, so a ready-made answer the lesson keeps for its own shader never
+// arrives), and `given`, name → the path in the lesson's info() of the value the
+// exercise itself gives it every frame (exercise.toml's [uniforms]).
+export const exerciseUniforms = { lesson: null, given: {} };
+
+// The programs built from a student's shader, with the locations of the exercise's
+// own uniforms in each: demo.js sets them before every frame (setGivenUniforms).
+const exercisePrograms = new Set();
+
+function givenUniforms(gl, program) {
+  const given = {};
+  const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
+  for (let i = 0; i < count; i++) {
+    const { name, type } = gl.getActiveUniform(program, i);
+    const path = exerciseUniforms.given[name];
+    if (path) given[name] = { location: gl.getUniformLocation(program, name), type, path };
+  }
+  return given;
+}
+
+// type → how many numbers it takes, and how they are set.
+const SETTERS = {
+  [WebGL2RenderingContext.FLOAT]: [1, (gl, location, value) => gl.uniform1f(location, value)],
+  [WebGL2RenderingContext.FLOAT_VEC2]: [2, (gl, location, value) => gl.uniform2fv(location, value)],
+  [WebGL2RenderingContext.FLOAT_VEC3]: [3, (gl, location, value) => gl.uniform3fv(location, value)],
+  [WebGL2RenderingContext.FLOAT_VEC4]: [4, (gl, location, value) => gl.uniform4fv(location, value)],
+  [WebGL2RenderingContext.FLOAT_MAT3]: [9, (gl, location, value) => gl.uniformMatrix3fv(location, false, value)],
+  [WebGL2RenderingContext.FLOAT_MAT4]: [16, (gl, location, value) => gl.uniformMatrix4fv(location, false, value)],
+  [WebGL2RenderingContext.INT]: [1, (gl, location, value) => gl.uniform1i(location, value)],
+  [WebGL2RenderingContext.BOOL]: [1, (gl, location, value) => gl.uniform1i(location, value ? 1 : 0)],
+};
+
+// The exercise's own uniforms, from the frame's info() (asked for only if some program
+// takes one), into every live student program. A student who declares one with
+// another type than its value's gets nothing in it.
+export function setGivenUniforms(gl, frameInfo) {
+  let info = null;
+  for (const entry of exercisePrograms) {
+    if (!gl.isProgram(entry.program)) {
+      exercisePrograms.delete(entry); // deleted by the lesson's dispose()
+      continue;
+    }
+    gl.useProgram(entry.program);
+    for (const { location, type, path } of Object.values(entry.given)) {
+      info ??= frameInfo();
+      const value = path.split(".").reduce((object, key) => object?.[key], info);
+      const [size, set] = SETTERS[type] ?? [];
+      if (set && (size === 1 ? typeof value === "number" || typeof value === "boolean" : value?.length === size)) {
+        set(gl, location, value);
+      }
+    }
+  }
 }
 
 export async function fetchText(url) {
@@ -133,7 +202,7 @@ export async function loadShaderSource(url) {
     parts.push({ file: shaderName(folder + match[1]), source: included });
     expanded.push(`#line 1 ${parts.length - 1}`, included.replace(/\n$/, ""), `#line ${index + 2} 0`);
   }
-  return { source: expanded.join("\n"), file: parts[0].file, parts };
+  return { source: expanded.join("\n"), file: parts[0].file, parts, overridden: shaderOverrides.has(url) };
 }
 
 const shaderName = (url) => url.replace(/^\/static\//, "");

@@ -80,8 +80,7 @@ export async function init(gl) {
   const [phong, reflected, flat, mirrorTexture, textureView] = await allPrograms(gl, [
     loadPhong(gl),
     loadPhong(gl, "/static/shaders/phong.vert", "/static/shaders/mirror-reflected.frag"),
-    // An unlit colour (the shadow-object shader with its matrix left at the identity).
-    loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
+    loadProgram(gl, "/static/shaders/unlit.vert", "/static/shaders/flat-colour.frag"),
     loadProgram(gl, "/static/shaders/mirror-texture.vert", "/static/shaders/mirror-texture.frag"),
     loadProgram(gl, "/static/shaders/fullscreen.vert", "/static/shaders/mirror-texture-view.frag"),
   ]);
@@ -101,7 +100,15 @@ export function dispose(gl, { phong, reflected, flat, mirrorTexture, textureView
   deleteFramebuffer(gl, target);
 }
 
-const mirrorOf = (params) => MIRRORS[params.mirror];
+// The mirror moved mirrorOffset along its normal: the floor mirror up, a pool's surface
+// with the scene standing in it; the wall mirror forwards. Its plane's d goes down by as much.
+function mirrorOf(params) {
+  const { model, plane } = MIRRORS[params.mirror];
+  const [Nx, Ny, Nz, d] = plane;
+  const offset = params.mirrorOffset;
+  const moved = mat4.fromTranslation(mat4.create(), [Nx * offset, Ny * offset, Nz * offset]);
+  return { model: mat4.multiply(moved, moved, model), plane: [Nx, Ny, Nz, d - offset] };
+}
 
 function drawLit(phong, objects, transform = IDENTITY) {
   const model = mat4.create();
@@ -116,7 +123,6 @@ function drawMirrorFlat(gl, { flat, planeMesh }, frame, colour) {
   gl.useProgram(flat.program);
   gl.uniformMatrix4fv(flat.uniforms.projectionMatrix, false, frame.projection);
   gl.uniformMatrix4fv(flat.uniforms.viewMatrix, false, frame.view);
-  gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, IDENTITY);
   gl.uniformMatrix4fv(flat.uniforms.modelMatrix, false, mirrorOf(frame.params).model);
   gl.uniform4fv(flat.uniforms.colour, colour);
   drawSolid(planeMesh);

@@ -11,9 +11,6 @@ import { objectInfo } from "../core/sceneInfo.js";
 
 export const BACKGROUND = [0.16, 0.18, 0.22];
 
-// The receiver: the floor's plane N·x + d = 0 with N = (0, 1, 0) and d = 0, i.e. y = 0.
-export const PLANE = [0, 1, 0, 0];
-
 // Near black: with shadowAlpha the floor shows through (lecture: «utilizando transparencia»).
 export const SHADOW_COLOUR = [0.03, 0.03, 0.06];
 export const MARKER_COLOUR = [1.0, 0.95, 0.55];
@@ -36,7 +33,7 @@ const place = (translation, scale) => mat4.scale(mat4.create(), mat4.fromTransla
 // to the other side of it.
 function buildScene(cube, plane, ball) {
   return [
-    { name: "floor", mesh: plane, model: place([0, 0, 0], [5, 1, 5]), receiver: true,
+    { name: "floor", mesh: plane, model: floorModel({ floorTiltX: 0, floorTiltZ: 0, floorHeight: 0 }), receiver: true,
       material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
     { name: "column", mesh: cube, model: place([0.9, 1.1, -1.4], [0.45, 2.2, 0.45]), caster: true, material: matte(0.95, 0.55, 0.15) },
     { name: "l-post", mesh: cube, model: place([-0.6, 0.95, 1.2], [0.5, 1.9, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
@@ -65,42 +62,60 @@ export function shadowMatrix([Lx, Ly, Lz], [Nx, Ny, Nz, d]) {
 // #endregion
 
 const lightPosition = (params) => [params.lightX, params.lightY, params.lightZ];
+
+// The receiver: the floor's plane N·x + d = 0, by default N = (0, 1, 0) and d = 0,
+// i.e. y = 0. floorTiltX (about the x axis, then floorTiltZ about z) and floorHeight
+// tilt and move the floor, and its plane: then M uses every entry of N and d.
+function floorModel(params) {
+  const model = mat4.fromTranslation(mat4.create(), [0, params.floorHeight, 0]);
+  mat4.rotateX(model, model, (params.floorTiltX * Math.PI) / 180);
+  mat4.rotateZ(model, model, (params.floorTiltZ * Math.PI) / 180);
+  return mat4.scale(model, model, [5, 1, 5]);
+}
+
+// Its plane: N is the model's image of (0, 1, 0) (the y scale is 1), and the plane
+// passes through (0, floorHeight, 0), so d = −N·(0, floorHeight, 0).
+export function floorPlane(params) {
+  const model = floorModel(params);
+  const N = [model[4], model[5], model[6]];
+  return [...N, 0 - params.floorHeight * N[1]];
+}
+
+// The scene's objects with the floor where the parameters put it.
+const placed = (objects, params) => {
+  const [floor, ...rest] = objects;
+  return [{ ...floor, model: floorModel(params) }, ...rest];
+};
 const lightOf = (params) => ({ position: lightPosition(params), ...LIGHT_COLOURS });
 
 export async function init(gl) {
-  const [phong, flat] = await allPrograms(gl, [
+  const [phong, flat, unlit] = await allPrograms(gl, [
     loadPhong(gl),
     loadProgram(gl, "/static/shaders/shadow-object.vert", "/static/shaders/flat-colour.frag"),
+    loadProgram(gl, "/static/shaders/unlit.vert", "/static/shaders/flat-colour.frag"),
   ]);
   const cube = createMesh(gl, exampleCube);
   const plane = createMesh(gl, examplePlane);
   const ball = createMesh(gl, exampleSphere);
   const objects = buildScene(cube, plane, ball);
-  return { phong, flat, ball, objects, meshes: [cube, plane, ball] };
+  return { phong, flat, unlit, ball, objects, meshes: [cube, plane, ball] };
 }
 
 // Frees what init made (demo.reload() calls it on the state it replaces).
-export function dispose(gl, { phong, flat, meshes }) {
-  [phong, flat].forEach(({ program }) => gl.deleteProgram(program));
+export function dispose(gl, { phong, flat, unlit, meshes }) {
+  [phong, flat, unlit].forEach(({ program }) => gl.deleteProgram(program));
   meshes.forEach((mesh) => deleteMesh(gl, mesh));
 }
 
-const IDENTITY = mat4.create();
 const markerModel = (params) => place(lightPosition(params), [0.22, 0.22, 0.22]);
 
-// The unlit program: camera, the matrix M (identity for ordinary objects) and a colour.
-// The light, the plane and whether this draw projects are there for the exercise
-// that builds M in the vertex shader (web/exercises/projective-matrix); the
-// lesson's own shadow-object.vert takes M ready-made and leaves them unused.
-function useFlat(gl, flat, frame, M, colour) {
-  gl.useProgram(flat.program);
-  gl.uniformMatrix4fv(flat.uniforms.projectionMatrix, false, frame.projection);
-  gl.uniformMatrix4fv(flat.uniforms.viewMatrix, false, frame.view);
-  gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, M);
-  gl.uniform4fv(flat.uniforms.colour, colour);
-  gl.uniform3fv(flat.uniforms.lightPosition, lightPosition(frame.params));
-  gl.uniform4fv(flat.uniforms.plane, PLANE);
-  gl.uniform1i(flat.uniforms.projected, M === IDENTITY ? 0 : 1);
+// An unlit program in one colour, with the camera: the shadow objects' (flat, which
+// also takes M) or the marker's (unlit).
+function useFlat(gl, { program, uniforms }, frame, colour) {
+  gl.useProgram(program);
+  gl.uniformMatrix4fv(uniforms.projectionMatrix, false, frame.projection);
+  gl.uniformMatrix4fv(uniforms.viewMatrix, false, frame.view);
+  gl.uniform4fv(uniforms.colour, colour);
 }
 
 function drawLit(phong, objects) {
@@ -111,17 +126,17 @@ function drawLit(phong, objects) {
 }
 
 // The light marker is not a caster: a small bright sphere, unlit, at the light.
-function drawMarker(gl, { flat, ball }, frame) {
-  useFlat(gl, flat, frame, IDENTITY, [...MARKER_COLOUR, 1]);
-  gl.uniformMatrix4fv(flat.uniforms.modelMatrix, false, markerModel(frame.params));
+function drawMarker(gl, { unlit, ball }, frame) {
+  useFlat(gl, unlit, frame, [...MARKER_COLOUR, 1]);
+  gl.uniformMatrix4fv(unlit.uniforms.modelMatrix, false, markerModel(frame.params));
   drawSolid(ball);
 }
 
 // #region drawScene
 export function draw(gl, state, frame) {
-  const { phong, objects } = state;
+  const { phong } = state;
   const { params } = frame;
-  const [floor, ...rest] = objects;
+  const [floor, ...rest] = placed(state.objects, params);
   gl.clearColor(...BACKGROUND, 1.0);
   gl.clearStencil(0);
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
@@ -152,8 +167,9 @@ export function draw(gl, state, frame) {
 // #region drawShadows
 function drawShadows(gl, { flat, objects }, frame) {
   const { params } = frame;
-  const M = shadowMatrix(lightPosition(params), PLANE);
-  useFlat(gl, flat, frame, M, [...SHADOW_COLOUR, params.shadowAlpha]);
+  const M = shadowMatrix(lightPosition(params), floorPlane(params));
+  useFlat(gl, flat, frame, [...SHADOW_COLOUR, params.shadowAlpha]);
+  gl.uniformMatrix4fv(flat.uniforms.shadowMatrix, false, M);
 
   // Only where the stencil holds 1 (the floor). Without the floor marked, every
   // pixel holds 0: EQUAL 0 clips nothing and the shadow hangs past the edge.
@@ -194,7 +210,7 @@ export function drawPlain(gl, state, frame) {
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.enable(gl.DEPTH_TEST);
   state.phong.use(frame, lightOf(frame.params));
-  drawLit(state.phong, state.objects);
+  drawLit(state.phong, placed(state.objects, frame.params));
   drawMarker(gl, state, frame);
 }
 
@@ -203,12 +219,12 @@ export function info({ objects }, frame) {
   return {
     light: lightOf(params),
     background: BACKGROUND,
-    plane: [...PLANE],
-    shadowMatrix: Array.from(shadowMatrix(lightPosition(params), PLANE)),
+    plane: floorPlane(params),
+    shadowMatrix: Array.from(shadowMatrix(lightPosition(params), floorPlane(params))),
     shadowColour: SHADOW_COLOUR,
     shadowAlpha: params.shadowAlpha,
     objects: [
-      ...objects.map((object) => ({
+      ...placed(objects, params).map((object) => ({
         ...objectInfo(object),
         caster: Boolean(object.caster),
         receiver: Boolean(object.receiver),
@@ -221,7 +237,7 @@ export function info({ objects }, frame) {
 
 // The live 4×4 numbers of M for the current light.
 export function formulaValues(params) {
-  const values = matrixEntries(shadowMatrix(lightPosition(params), PLANE));
+  const values = matrixEntries(shadowMatrix(lightPosition(params), floorPlane(params)));
   return { ...values, lx: params.lightX.toFixed(1), ly: params.lightY.toFixed(1), lz: params.lightZ.toFixed(1) };
 }
 

@@ -1,0 +1,30 @@
+#version 300 es
+// Wrong: Its diagonal holds N·L instead of N·L + d, so with d ≠ 0 (a raised or lowered floor) the points do not land on the plane.
+// The objeto sombra: each caster vertex goes model → M → view → projection, where M
+// is the shadow matrix of formula (2): it flattens the vertex onto the receiving plane
+// along the line from the light. Here the shader builds M itself.
+
+uniform mat4 projectionMatrix;
+uniform mat4 viewMatrix;
+uniform mat4 modelMatrix;
+uniform vec3 lightPosition; // L_P, in world space
+uniform vec4 plane;         // (N_x, N_y, N_z, d): the plane N·x + d = 0
+
+layout(location = 0) in vec3 vertexPosition;
+
+// Formula (2), with N = plane.xyz and d = plane.w. GLSL's mat4(...) takes columns:
+// column j lists M[0][j], M[1][j], M[2][j], M[3][j].
+mat4 shadowMatrix(vec3 light, vec4 plane) {
+  vec3 N = plane.xyz;
+  float d = plane.w;
+  float NdotL = dot(N, light);
+  return mat4(
+    NdotL - light.x * N.x, -light.y * N.x, -light.z * N.x, -N.x,
+    -light.x * N.y, NdotL - light.y * N.y, -light.z * N.y, -N.y,
+    -light.x * N.z, -light.y * N.z, NdotL - light.z * N.z, -N.z,
+    -light.x * d, -light.y * d, -light.z * d, NdotL);
+}
+
+void main() {
+  gl_Position = projectionMatrix * viewMatrix * shadowMatrix(lightPosition, plane) * modelMatrix * vec4(vertexPosition, 1.0);
+}

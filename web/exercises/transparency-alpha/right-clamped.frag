@@ -1,0 +1,22 @@
+#version 300 es
+// Right: clamps the alpha to [0, 1] and writes rgb and a separately; material.alpha is already in [0, 1], so the values are the same.
+precision highp float;
+// Per-fragment Phong; the model itself (material, light, checkerboard) is in
+// phong-light.glsl, shared with the shadow-mapping lesson.
+
+// #include "phong-light.glsl"
+
+in vec3 N;
+in vec3 ec;
+in vec3 worldPosition;
+
+out vec4 fragmentColor;
+
+void main() {
+  vec3 tint = checkerTintAt(worldPosition);
+  vec3 n = normalize(N);
+  vec3 L = normalize(light.position - ec);
+  vec3 V = normalize(-ec);
+  fragmentColor.rgb = phong(n, L, V, material.Ka * tint, material.Kd * tint, 1.0);
+  fragmentColor.a = clamp(material.alpha, 0.0, 1.0);
+}

@@ -1,0 +1,23 @@
+#version 300 es
+// Right: keeps the Phong colour and the opacity in named local variables before building the vec4; the same values.
+precision highp float;
+// Per-fragment Phong; the model itself (material, light, checkerboard) is in
+// phong-light.glsl, shared with the shadow-mapping lesson.
+
+// #include "phong-light.glsl"
+
+in vec3 N;
+in vec3 ec;
+in vec3 worldPosition;
+
+out vec4 fragmentColor;
+
+void main() {
+  vec3 tint = checkerTintAt(worldPosition);
+  vec3 n = normalize(N);
+  vec3 L = normalize(light.position - ec);
+  vec3 V = normalize(-ec);
+  vec3 colour = phong(n, L, V, material.Ka * tint, material.Kd * tint, 1.0);
+  float opacity = material.alpha; // 1 opaque, 0 invisible
+  fragmentColor = vec4(colour, opacity);
+}
