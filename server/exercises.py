@@ -33,8 +33,8 @@ METADATA = "exercise.toml"
 EXERCISE_ID = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
 SHADER_SUFFIXES = (".frag", ".vert")
 MIN_CONFIGS = 3  # one image could be hard-coded; three cameras or lights cannot
-MIN_WRONG_ANSWERS = 2  # TEMPORARY: 8 once the banks are in
-MIN_RIGHT_ANSWERS = 0  # TEMPORARY: 2
+MIN_WRONG_ANSWERS = 8
+MIN_RIGHT_ANSWERS = 2
 # Each known answer says, in its first comment line after #version, what it gets wrong
 # (or how it differs from the solution and still is right): `check` prints it.
 VERDICT_LINE = {"wrong": re.compile(r"^// Wrong: (.+)$", re.M), "right": re.compile(r"^// Right: (.+)$", re.M)}

@@ -112,6 +112,23 @@ function givenUniforms(gl, program) {
   return given;
 }
 
+// Every active uniform of the live student programs and the value it holds now (after a
+// frame, what the lesson and the exercise set in it): what the exercise's tests check,
+// that nothing handed to the student's shader gives the answer away.
+export function studentUniformValues(gl) {
+  const values = {};
+  for (const { program } of exercisePrograms) {
+    if (!gl.isProgram(program)) continue;
+    const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
+    for (let i = 0; i < count; i++) {
+      const { name } = gl.getActiveUniform(program, i);
+      const value = gl.getUniform(program, gl.getUniformLocation(program, name));
+      values[name] = ArrayBuffer.isView(value) || Array.isArray(value) ? Array.from(value) : value;
+    }
+  }
+  return values;
+}
+
 // type → how many numbers it takes, and how they are set.
 const SETTERS = {
   [WebGL2RenderingContext.FLOAT]: [1, (gl, location, value) => gl.uniform1f(location, value)],

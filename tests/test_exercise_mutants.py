@@ -1,0 +1,71 @@
+"""No wrong answer earns an exercise's grade: every mutant of the solution fails.
+
+tests/mutants.py derives them (each term dropped, each sign flipped, each constant
+perturbed, each uniform the answer reads replaced by its value in the first
+configuration), and each is graded by the real grader, hidden configuration included.
+A mutant no configuration of the lesson can tell from the solution is a correct rewrite:
+it is listed in EQUIVALENT with the reason, and must pass. The bank of wrong answers
+written as students write them is tests/test_grading.py's test_known_answers.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from server.exercises import load_exercises
+from server.grading.check import grade_patiently
+from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
+from tests.mutants import mutants
+
+EXERCISES = load_exercises()
+# (exercise, mutant) → why it is right: no configuration the lesson allows shows a difference.
+EQUIVALENT: dict[tuple[str, str], str] = {
+    ("shadow-lookup", "«+» → «-» (line 33)"):
+        "reference − offset walks the same square kernel, mirrored: the same lookups in another order, "
+        "each 0 or 1 with the nearest filter the configurations use, so the sum is exact",
+    ("ssao-term", "1e-4 → 0.000125 (line 46)"):
+        "the guard only acts where d < 1.25e-4, and the only such neighbour is the pixel itself "
+        "(d = 0), where v is the zero vector either way",
+}
+# Almost every mutant must compile: one that does not tests nothing.
+MIN_COMPILING = 0.8
+
+STUDENT_UNIFORMS = """async () => {
+    const { studentUniformValues } = await import("/static/js/core/program.js");
+    return studentUniformValues(window.demo.gl);
+}"""
+
+
+@pytest.fixture(scope="module")
+def renderer(server_url, playwright):
+    renderer = Renderer(server_url, playwright=playwright)
+    yield renderer
+    renderer.close()
+
+
+def first_configuration_uniforms(renderer: Renderer, exercise) -> dict:
+    """What the solution's program holds after drawing the first configuration."""
+    render = renderer.render(exercise, exercise.solution_source(), exercise.configs[0], SOLUTION_TIMEOUT)
+    assert render.image is not None, render.log
+    return renderer.page(exercise).evaluate(STUDENT_UNIFORMS)
+
+
+@pytest.mark.parametrize("exercise_id", EXERCISES)
+def test_every_mutant_of_the_solution_fails(renderer, exercise_id):
+    exercise = EXERCISES[exercise_id]
+    found = mutants(exercise, first_configuration_uniforms(renderer, exercise))
+    assert len(found) >= 5, "too few mutants: the answer must be found in the solution"
+    passing, equivalent, compiling = {}, {}, 0
+    for mutant in found:
+        result = grade_patiently(renderer, exercise, mutant.source, seed=f"mutant:{mutant.name}")
+        compiling += result.status == "graded"
+        if (exercise_id, mutant.name) in EQUIVALENT:
+            equivalent[mutant.name] = result.score
+        elif result.score >= exercise.pass_mark:
+            passing[mutant.name] = result.score
+    print(f"{exercise_id}: {len(found)} mutants, {compiling} compile, {len(equivalent)} equivalent")
+    assert not passing, f"mutants that pass: {passing}"
+    assert all(score >= exercise.pass_mark for score in equivalent.values()), f"not equivalent after all: {equivalent}"
+    listed = {name for exercise_name, name in EQUIVALENT if exercise_name == exercise_id}
+    assert listed <= {mutant.name for mutant in found}, "an equivalent mutant listed that is no longer made"
+    assert compiling >= MIN_COMPILING * len(found), f"only {compiling} of {len(found)} mutants compile"
