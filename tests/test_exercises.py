@@ -3,6 +3,7 @@ secrecy on every route and path trick."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -60,9 +61,26 @@ BROKEN = {
     "missing starter": (lambda folder: (folder / "starter.frag").unlink(), "starter", "not in"),
     "pass mark": (replace_in("exercise.toml", "pass_mark = 80", "pass_mark = 150"), "pass_mark", "from 1 to 99"),
     "no English title": (replace_in("exercise.toml", 'en = "Transparency: the fragment\'s alpha"', ""), "title.en", "missing"),
-    "unknown parameter": (replace_in("exercise.toml", "alpha = 0.5\n", "opacity = 0.5\n"), "configs[1].opacity", "not a parameter"),
-    "value out of range": (replace_in("exercise.toml", "alpha = 0.5\n", "alpha = 5\n"), "configs[1].alpha", "not a valid value"),
-    "grader's size in a config": (replace_in("exercise.toml", "alpha = 0.5\n", "width = 64\n"), "configs[1].width", "grader"),
+    "unknown parameter": (replace_in("exercise.toml", "alpha = 0.04\n", "opacity = 0.04\n"), "configs[1].opacity", "not a parameter"),
+    "value out of range": (replace_in("exercise.toml", "alpha = 0.04\n", "alpha = 5\n"), "configs[1].alpha", "not a valid value"),
+    "grader's size in a config": (replace_in("exercise.toml", "alpha = 0.04\n", "width = 64\n"), "configs[1].width", "grader"),
+    "too few wrong answers": (lambda folder: (folder / "exercise.toml").write_text(re.sub(
+        r"^wrong = .*$", 'wrong = ["wrong-inverted.frag"]', (folder / "exercise.toml").read_text(), flags=re.M)),
+        "wrong", "at least 8"),
+    "a wrong answer that does not say why": (replace_in("wrong-constant.frag", "// Wrong:", "// Because:"), "wrong", "// Wrong: …"),
+    "a right answer of the other stage": (lambda folder: (folder / "right-clamped.frag").rename(folder / "right-clamped.vert"),
+                                          "right[3]", "not in"),
+    "an uncounted uniform": (replace_in("exercise.toml", '"checkerTint", "checkerSize"]', '"checkerTint"]'), "lesson_uniforms",
+                             "checkerSize, which neither the lesson nor the exercise gives"),
+    "a listed uniform the starter lacks": (replace_in("exercise.toml", '"checkerSize"]', '"checkerSize", "shadowMatrix"]'),
+                                           "lesson_uniforms.shadowMatrix", "not a uniform that starter.frag declares"),
+    "a given uniform's path": (replace_in("exercise.toml", "[hidden]\n", '[uniforms]\nmaterial = "no path!"\n\n[hidden]\n'),
+                               "uniforms", "path.in.the.lesson's.info"),
+    "no hidden configuration": (replace_in("exercise.toml", "[hidden]\n", "[unused]\n"), "hidden", "[hidden] table"),
+    "a hidden range off the steps": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 0.995]"), "hidden.alpha", "whole number of steps"),
+    "a hidden value out of range": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 2.0]"), "hidden.alpha", "valid values"),
+    "a hidden choice the lesson lacks": (replace_in("exercise.toml", '"cyan", "yellow"]', '"cyan", "magenta"]'), "hidden.selected", "valid values"),
+    "the hidden size is the listed one": (replace_in("exercise.toml", "size = [192, 224]", "size = [256, 192]"), "hidden.size", "must differ"),
     "missing wrong answer": (lambda folder: (folder / "wrong-constant.frag").unlink(), "wrong[2]", "not in"),
     "size": (replace_in("exercise.toml", "size = [256, 192]", "size = [256, 4096]"), "size", "from 64 to 512"),
 }

@@ -189,7 +189,7 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
 
 def test_source_over_64_kb_is_refused_unrendered():
     too_large = "x" * (MAX_SOURCE_BYTES + 1)
-    result = grade(None, FIRST, too_large)  # never rendered: no renderer needed
+    result = grade(None, FIRST, too_large, SEED)  # never rendered: no renderer needed
     assert (result.status, result.score, result.configs) == ("too-large", 0, [])
 
 
@@ -255,6 +255,7 @@ def test_the_grader_page_refuses_outside_requests(renderer, server_url):
 
 def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, tmp_path, monkeypatch):
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
+    monkeypatch.setattr(grading, "_hidden_references", grading.OrderedDict())  # earlier gradings drew SEED's too
     png = listed_reference(renderer, FIRST, 1)
     key = grading.reference_key(FIRST, FIRST.configs[1], FIRST.size, renderer.browser_version)
     assert reference_path(FIRST, key).read_bytes() == png
@@ -296,13 +297,15 @@ def test_the_hidden_configuration_is_drawn_from_the_submission_id_within_the_ran
         assert exercise.hidden.size != exercise.size
 
 
-def test_the_hidden_configuration_is_graded_at_its_own_size(renderer):
-    """A shader right only at the listed size (it reads gl_FragCoord against 256 × 192) fails the
-    hidden configuration alone, drawn at the second size."""
-    at_listed_size = FIRST.solution_source().replace(
-        "material.alpha);", "gl_FragCoord.x < 256.0 && gl_FragCoord.y < 192.0 ? material.alpha : 1.0);")
-    # At 192 × 224 the top rows are above 192: opaque there, so the hidden image differs.
-    result = grade(renderer, FIRST, at_listed_size, SEED)
+def test_a_shader_fitted_to_the_listed_configurations_fails_the_hidden_one(renderer):
+    """A cheat that knows every alpha the listed configurations show (theirs and the other
+    cubes') draws those right and any other one wrong: only the hidden configuration,
+    whose alpha is drawn at random, catches it."""
+    shown = sorted({0.3, 0.5, 0.7, *(config["alpha"] for config in FIRST.configs)})
+    known = " || ".join(f"abs(material.alpha - {alpha:.2f}) < 0.001" for alpha in shown)
+    fitted = FIRST.solution_source().replace("material.alpha);", f"({known}) ? material.alpha : 1.0 - material.alpha);")
+    assert round(FIRST.hidden_config(SEED)["alpha"], 2) not in shown
+    result = grade(renderer, FIRST, fitted, SEED)
     listed, hidden = result.configs[:-1], result.configs[-1]
     assert [config.score for config in listed] == [100] * len(FIRST.configs)
     assert hidden.hidden and hidden.score < FIRST.pass_mark and not result.passed

@@ -6,7 +6,7 @@ import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
 import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
-import { setGivenUniforms } from "./program.js";
+import { adoptStudentPrograms, setGivenUniforms } from "./program.js";
 import { readImage } from "./snapshot.js";
 
 const ASPECT = 2 / 3; // height / width of a canvas that fits the page
@@ -40,6 +40,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     const [initialised, views] = await Promise.allSettled([lesson.init(gl, { redraw }), loadBufferViews(gl)]);
     if (views.status === "rejected") throw views.reason;
     bufferViews = views.value;
+    adoptStudentPrograms(initialised.status === "fulfilled");
     if (initialised.status === "rejected" && !editable) throw initialised.reason;
     if (initialised.status === "rejected") {
       lessonError = initialised.reason;
@@ -210,10 +211,12 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
       };
       try {
         replace(await lesson.init(gl, { redraw }));
+        adoptStudentPrograms(true);
         lessonError = null;
         errorBox.hidden = true;
       } catch (error) {
         replace(null);
+        adoptStudentPrograms(false);
         lessonError = error;
         showError(errorBox, error, t);
         await requestFrame();

@@ -68,7 +68,7 @@ export function createProgram(gl, vertex, fragment) {
   // The lesson's own stage beside the student's keeps every uniform it declares.
   const lessonStage = vertex.overridden ? fragment : vertex;
   const allowed = exerciseUniforms.lesson && [...exerciseUniforms.lesson, ...declaredUniforms(lessonStage.source)];
-  exercisePrograms.add({ program, given: givenUniforms(gl, program) });
+  building.push({ program, given: givenUniforms(gl, program) });
   return { program, uniforms: uniformLocations(gl, program, allowed) };
 }
 
@@ -98,8 +98,16 @@ function uniformLocations(gl, program, allowed = null) {
 export const exerciseUniforms = { lesson: null, given: {} };
 
 // The programs built from a student's shader, with the locations of the exercise's
-// own uniforms in each: demo.js sets them before every frame (setGivenUniforms).
-const exercisePrograms = new Set();
+// own uniforms in each: those of the lesson state that draws (demo.js adopts what an
+// init built when the state is replaced, so a disposed program is never touched), set
+// before every frame (setGivenUniforms).
+let exercisePrograms = [];
+let building = [];
+
+export function adoptStudentPrograms(initialised) {
+  exercisePrograms = initialised ? building : [];
+  building = [];
+}
 
 function givenUniforms(gl, program) {
   const given = {};
@@ -118,7 +126,6 @@ function givenUniforms(gl, program) {
 export function studentUniformValues(gl) {
   const values = {};
   for (const { program } of exercisePrograms) {
-    if (!gl.isProgram(program)) continue;
     const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
     for (let i = 0; i < count; i++) {
       const { name } = gl.getActiveUniform(program, i);
@@ -147,10 +154,6 @@ const SETTERS = {
 export function setGivenUniforms(gl, frameInfo) {
   let info = null;
   for (const entry of exercisePrograms) {
-    if (!gl.isProgram(entry.program)) {
-      exercisePrograms.delete(entry); // deleted by the lesson's dispose()
-      continue;
-    }
     gl.useProgram(entry.program);
     for (const { location, type, path } of Object.values(entry.given)) {
       info ??= frameInfo();
