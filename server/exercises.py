@@ -2,9 +2,11 @@
 
 A folder holds `exercise.toml` (title and statement in Spanish and English, the
 lesson it builds on, the lesson's shader file that the student rewrites, the
-grading configurations and the pass mark), the starter shader with its TODOs, the
-solution (`solution.frag` or `solution.vert`, read by the grader only: see
-server/static.py) and the plausible wrong answers the score is calibrated on.
+uniforms that reach it, the grading configurations, the ranges of the hidden one
+and the pass mark), the starter shader with its TODOs, the solution
+(`solution.frag` or `solution.vert`, read by the grader only: see server/static.py)
+and the known answers the score is calibrated on: wrong ones as students write them,
+and correct rewrites, each saying what it is in a `// Wrong: …` or `// Right: …` line.
 Loading makes the folder and the solution private to the server's own user (the
 grader's browser runs as another: tools/browser.py).
 
@@ -108,7 +110,7 @@ class Exercise:
         return self.solution.read_text(encoding="utf-8")
 
     def uniforms(self) -> dict[str, Any]:
-        """As web/js/core/program.js's exerciseUniforms takes them."""
+        """As web/js/core/exerciseUniforms.js's exerciseUniforms takes them."""
         return {"lesson": list(self.lesson_uniforms), "given": dict(self.given_uniforms)}
 
     def hidden_config(self, seed: str) -> dict[str, Any]:

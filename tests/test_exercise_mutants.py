@@ -31,7 +31,7 @@ EQUIVALENT: dict[tuple[str, str], str] = {
 MIN_COMPILING = 0.8
 
 STUDENT_UNIFORMS = """async () => {
-    const { studentUniformValues } = await import("/static/js/core/program.js");
+    const { studentUniformValues } = await import("/static/js/core/exerciseUniforms.js");
     return studentUniformValues(window.demo.gl);
 }"""
 

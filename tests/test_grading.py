@@ -15,7 +15,7 @@ import pytest
 from server.exercises import load_exercises
 from server.grading import grade as grading
 from server.grading import renderer as renderer_module
-from server.grading.check import answers, expected, grade_patiently
+from server.grading.check import MIN_MARGIN, answers, expected, grade_patiently, margin
 from server.grading.grade import (
     MAX_SOURCE_BYTES,
     Overloaded,
@@ -47,12 +47,18 @@ def renderer(server_url, playwright):
 
 @pytest.mark.parametrize("exercise_id", EXERCISES)
 def test_known_answers(renderer, exercise_id):
-    """The solution scores 100, the starter and every wrong answer below the pass mark."""
+    """The solution scores 100, every correct rewrite passes, the starter and every wrong
+    answer fail, and MIN_MARGIN points at least lie between the lowest right score and the
+    highest wrong one."""
     exercise = EXERCISES[exercise_id]
+    scores = {}
     for name, path in answers(exercise):
         result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"), seed=f"test:{path.name}")
         right = expected(name, result, exercise)
         assert right, f"{exercise_id}/{path.name}: {result.summary()}"
+        scores[name] = result.score
+    lowest_right, highest_wrong = margin(scores)
+    assert lowest_right - highest_wrong >= MIN_MARGIN, scores
     summary = json.loads(json.dumps(result.summary()))
     # The listed configurations' parameters, then the hidden one's score without them.
     assert [config.get("params") for config in summary["configs"]] == [*exercise.configs, None]

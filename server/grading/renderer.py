@@ -84,7 +84,8 @@ LOADED = """() => {
 # them. A shader that does not compile or link, or a frame that fails, shows its error; a
 # value the lesson refuses (not the student's doing) throws.
 SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
-    const { exerciseUniforms, shaderOverrides } = await import("/static/js/core/program.js");
+    const { shaderOverrides } = await import("/static/js/core/program.js");
+    const { exerciseUniforms } = await import("/static/js/core/exerciseUniforms.js");
     const demo = window.demo;
     const box = document.getElementById("demo-error");
     const binding = JSON.stringify(uniforms);

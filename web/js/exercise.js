@@ -4,7 +4,8 @@
 import { createGlslEditor } from "/vendor/editor/codemirror.mjs";
 import { runDemo } from "./core/demo.js";
 import { createTranslator } from "./core/i18n.js";
-import { exerciseUniforms, shaderOverrides } from "./core/program.js";
+import { exerciseUniforms } from "./core/exerciseUniforms.js";
+import { shaderOverrides } from "./core/program.js";
 import { followStage, stageElements } from "./stage.js";
 
 const RECOMPILE_DELAY_MS = 400; // after the last keystroke

@@ -1,12 +1,12 @@
 import { orbitCamera, attachOrbitControls } from "./camera.js";
 import { createContext } from "./context.js";
 import { DemoError, showError } from "./errors.js";
+import { adoptStudentPrograms, setGivenUniforms } from "./exerciseUniforms.js";
 import { createTranslator } from "./i18n.js";
 import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
 import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
-import { adoptStudentPrograms, setGivenUniforms } from "./program.js";
 import { readImage } from "./snapshot.js";
 
 const ASPECT = 2 / 3; // height / width of a canvas that fits the page

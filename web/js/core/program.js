@@ -1,4 +1,5 @@
 import { DemoError } from "./errors.js";
+import { studentProgram } from "./exerciseUniforms.js";
 
 // Compile and link with the file name kept, so an error says where it is. `parts`
 // are the files the source was put together from (see loadShaderSource): source
@@ -65,15 +66,10 @@ export function createProgram(gl, vertex, fragment) {
   }
   if (log.trim()) console.error(`[shader] ${vertex.file} + ${fragment.file}: ${log.trim()}`);
   if (!vertex.overridden && !fragment.overridden) return { program, uniforms: uniformLocations(gl, program) };
-  // The lesson's own stage beside the student's keeps every uniform it declares.
-  const lessonStage = vertex.overridden ? fragment : vertex;
-  const allowed = exerciseUniforms.lesson && [...exerciseUniforms.lesson, ...declaredUniforms(lessonStage.source)];
-  building.push({ program, given: givenUniforms(gl, program) });
+  // A student's program (web/js/core/exerciseUniforms.js): only what the exercise lets through.
+  const allowed = studentProgram(gl, program, vertex.overridden ? fragment.source : vertex.source);
   return { program, uniforms: uniformLocations(gl, program, allowed) };
 }
-
-const UNIFORM = /^\s*uniform\s+(?:(?:lowp|mediump|highp)\s+)?\w+\s+(\w+)/gm;
-const declaredUniforms = (source) => Array.from(source.matchAll(UNIFORM), (match) => match[1]);
 
 // name → location of the program's active uniforms; with `allowed` (an exercise's
 // list), only those whose name, or struct's name, is in it.
@@ -87,83 +83,6 @@ function uniformLocations(gl, program, allowed = null) {
     locations[bare] = gl.getUniformLocation(program, name);
   }
   return locations;
-}
-
-// What an exercise's page (web/js/exercise.js) and the grader set before the lesson
-// compiles the student's shader: `lesson`, the names of the lesson's uniforms that
-// reach it (null: all of them, for a page that only tries out a shader) (a struct's name stands for its fields; the lesson's calls for any other
-// name go nowhere, so a ready-made answer the lesson keeps for its own shader never
-// arrives), and `given`, name → the path in the lesson's info() of the value the
-// exercise itself gives it every frame (exercise.toml's [uniforms]).
-export const exerciseUniforms = { lesson: null, given: {} };
-
-// The programs built from a student's shader, with the locations of the exercise's
-// own uniforms in each: those of the lesson state that draws (demo.js adopts what an
-// init built when the state is replaced, so a disposed program is never touched), set
-// before every frame (setGivenUniforms).
-let exercisePrograms = [];
-let building = [];
-
-export function adoptStudentPrograms(initialised) {
-  exercisePrograms = initialised ? building : [];
-  building = [];
-}
-
-function givenUniforms(gl, program) {
-  const given = {};
-  const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
-  for (let i = 0; i < count; i++) {
-    const { name, type } = gl.getActiveUniform(program, i);
-    const path = exerciseUniforms.given[name];
-    if (path) given[name] = { location: gl.getUniformLocation(program, name), type, path };
-  }
-  return given;
-}
-
-// Every active uniform of the live student programs and the value it holds now (after a
-// frame, what the lesson and the exercise set in it): what the exercise's tests check,
-// that nothing handed to the student's shader gives the answer away.
-export function studentUniformValues(gl) {
-  const values = {};
-  for (const { program } of exercisePrograms) {
-    const count = gl.getProgramParameter(program, gl.ACTIVE_UNIFORMS);
-    for (let i = 0; i < count; i++) {
-      const { name } = gl.getActiveUniform(program, i);
-      const value = gl.getUniform(program, gl.getUniformLocation(program, name));
-      values[name] = ArrayBuffer.isView(value) || Array.isArray(value) ? Array.from(value) : value;
-    }
-  }
-  return values;
-}
-
-// type → how many numbers it takes, and how they are set.
-const SETTERS = {
-  [WebGL2RenderingContext.FLOAT]: [1, (gl, location, value) => gl.uniform1f(location, value)],
-  [WebGL2RenderingContext.FLOAT_VEC2]: [2, (gl, location, value) => gl.uniform2fv(location, value)],
-  [WebGL2RenderingContext.FLOAT_VEC3]: [3, (gl, location, value) => gl.uniform3fv(location, value)],
-  [WebGL2RenderingContext.FLOAT_VEC4]: [4, (gl, location, value) => gl.uniform4fv(location, value)],
-  [WebGL2RenderingContext.FLOAT_MAT3]: [9, (gl, location, value) => gl.uniformMatrix3fv(location, false, value)],
-  [WebGL2RenderingContext.FLOAT_MAT4]: [16, (gl, location, value) => gl.uniformMatrix4fv(location, false, value)],
-  [WebGL2RenderingContext.INT]: [1, (gl, location, value) => gl.uniform1i(location, value)],
-  [WebGL2RenderingContext.BOOL]: [1, (gl, location, value) => gl.uniform1i(location, value ? 1 : 0)],
-};
-
-// The exercise's own uniforms, from the frame's info() (asked for only if some program
-// takes one), into every live student program. A student who declares one with
-// another type than its value's gets nothing in it.
-export function setGivenUniforms(gl, frameInfo) {
-  let info = null;
-  for (const entry of exercisePrograms) {
-    gl.useProgram(entry.program);
-    for (const { location, type, path } of Object.values(entry.given)) {
-      info ??= frameInfo();
-      const value = path.split(".").reduce((object, key) => object?.[key], info);
-      const [size, set] = SETTERS[type] ?? [];
-      if (set && (size === 1 ? typeof value === "number" || typeof value === "boolean" : value?.length === size)) {
-        set(gl, location, value);
-      }
-    }
-  }
 }
 
 export async function fetchText(url) {
