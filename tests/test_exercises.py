@@ -80,7 +80,7 @@ BROKEN = {
     "a hidden range off the steps": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 0.995]"), "hidden.alpha", "whole number of steps"),
     "a hidden value out of range": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 2.0]"), "hidden.alpha", "valid values"),
     "a hidden choice the lesson lacks": (replace_in("exercise.toml", '"cyan", "yellow"]', '"cyan", "magenta"]'), "hidden.selected", "valid values"),
-    "the hidden size is the listed one": (replace_in("exercise.toml", "size = [192, 224]", "size = [256, 192]"), "hidden.size", "must differ"),
+    "the hidden size is the listed one": (replace_in("exercise.toml", "size = [160, 192]", "size = [256, 192]"), "hidden.size", "must differ"),
     "missing wrong answer": (lambda folder: (folder / "wrong-constant.frag").unlink(), "wrong[2]", "not in"),
     "size": (replace_in("exercise.toml", "size = [256, 192]", "size = [256, 4096]"), "size", "from 64 to 512"),
 }

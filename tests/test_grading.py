@@ -162,7 +162,7 @@ class TimedRenderer:
         self.calibrations += 1
         return self.solution
 
-    def render(self, exercise, source, config, limit, size=None):
+    def render(self, exercise, source, config, limit, size=None, role="student"):
         seconds = self.solution if source == exercise.solution_source() else self.student
         if seconds > limit:
             return Render(image=None, log=None, timed_out=True, seconds=limit)
@@ -274,7 +274,7 @@ def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, t
     class NoBrowser:  # the second time, nothing is rendered
         browser_version = renderer.browser_version
 
-        def render(self, *args):
+        def render(self, *args, **kwargs):
             raise AssertionError("rendered again")
 
     assert listed_reference(NoBrowser(), FIRST, 1) == png

@@ -37,13 +37,18 @@ import hashlib
 import json
 import os
 from collections import OrderedDict
-from concurrent.futures import ThreadPoolExecutor
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-# One grader worker is one thread: FLIP's OpenMP threads, spinning against Chromium's
-# for two cores, compared twice as slowly as one thread did (0.25 s against 0.11 s).
+# One comparison is one thread: FLIP's OpenMP threads, spinning against Chromium's for
+# two cores, compared twice as slowly as one thread did (0.25 s against 0.11 s).
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+# FLIP holds the GIL while it runs (measured: a Python thread beside it stops for as long),
+# so comparing in a thread of the grader stalled the browser's messages (each render took
+# 0.13 s instead of 0.04 s): the comparisons run in processes of their own, started once.
+COMPARING_PROCESSES = 2
 
 import flip_evaluator  # noqa: E402  (after OMP_NUM_THREADS, which OpenMP reads when it loads)
 import numpy as np
@@ -161,25 +166,29 @@ def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
     images = graded_images(exercise, seed)
     references = [reference_image(renderer, exercise, image.config, image.size) for image in images]
     listed_limit = renderer.time_limit(exercise, floor)
-    # Each configuration is compared in another thread while the browser draws the next one.
-    with ThreadPoolExecutor(max_workers=1) as comparing:
-        scored = []
-        for image, (reference, solution_seconds) in zip(images, references):
-            # The hidden configuration was not calibrated: the solution's own render of it
-            # (when it was not cached) may give it a longer limit, never a shorter one.
-            limit = max(listed_limit, TIME_LIMIT_FACTOR * (solution_seconds or 0.0))
-            render = renderer.render(exercise, source, image.config, limit, image.size)
-            if render.timed_out:
-                canary = renderer.calibrate(exercise)
-                if TIME_LIMIT_FACTOR * canary > CANARY_TOLERANCE * listed_limit:
-                    raise Overloaded(f"the solution took {canary:.2f} s against a limit of {listed_limit:.2f} s")
-                return _failed("timeout", _message("grading.timeout", seconds=f"{limit:.1f}"))
-            if render.image is None:
-                return _failed("compile-error", render.log)
-            scored.append(comparing.submit(_scored, image, reference, render.image))
-        configs = [future.result() for future in scored]
+    # Each configuration is compared in another process while the browser draws the next one.
+    scored = []
+    for image, (reference, solution_seconds) in zip(images, references):
+        # The hidden configuration was not calibrated: the solution's own render of it
+        # (when it was not cached) may give it a longer limit, never a shorter one.
+        limit = max(listed_limit, TIME_LIMIT_FACTOR * (solution_seconds or 0.0))
+        render = renderer.render(exercise, source, image.config, limit, image.size)
+        if render.timed_out:
+            canary = renderer.calibrate(exercise)
+            if TIME_LIMIT_FACTOR * canary > CANARY_TOLERANCE * listed_limit:
+                raise Overloaded(f"the solution took {canary:.2f} s against a limit of {listed_limit:.2f} s")
+            return _failed("timeout", _message("grading.timeout", seconds=f"{limit:.1f}"))
+        if render.image is None:
+            return _failed("compile-error", render.log)
+        scored.append(_comparer().submit(_scored, image, reference, render.image))
+    configs = [future.result() for future in scored]
     score = round(min(config.score for config in configs))
     return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
+
+
+@functools.cache
+def _comparer() -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(COMPARING_PROCESSES, mp_context=multiprocessing.get_context("spawn"))
 
 
 def _scored(image: Graded, reference: bytes, render: np.ndarray) -> ConfigResult:
@@ -225,7 +234,7 @@ def reference_image(renderer: Renderer, exercise: Exercise, config: dict, size: 
     if not listed and key in _hidden_references:
         _hidden_references.move_to_end(key)
         return _hidden_references[key], None
-    render = renderer.render(exercise, exercise.solution_source(), config, SOLUTION_TIMEOUT, size)
+    render = renderer.render(exercise, exercise.solution_source(), config, SOLUTION_TIMEOUT, size, role="solution")
     if render.image is None:
         problem = "timed out" if render.timed_out else render.log
         raise RuntimeError(f"the solution of {exercise.id} does not render in {config} at {size}: {problem}")

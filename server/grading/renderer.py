@@ -223,7 +223,9 @@ class Renderer:
         self.launches = 0  # how many browsers this renderer has started (a timeout starts another)
         self._own_playwright = playwright is None
         self._playwright = sync_playwright().start() if playwright is None else playwright
-        self._pages: dict[str, Page] = {}  # by lesson
+        # By lesson and role: the students' page, and the solution's, which keeps the solution
+        # compiled: a hidden configuration's reference is then one frame, not two compiles.
+        self._pages: dict[tuple[str, str], Page] = {}
         self._front: Page | None = None  # the page last brought to the front
         # The solution's slowest configuration on this browser, in seconds, by exercise id.
         self._solution_seconds: dict[str, float] = {}
@@ -251,7 +253,7 @@ class Renderer:
         self._solution_seconds.clear()  # another browser: calibrated again
         self.launches += 1
         self._sources = 0  # sources swapped into this browser's pages
-        self._running: dict[str, tuple[str, str]] = {}  # by lesson: the exercise and source its page runs
+        self._running: dict[tuple[str, str], tuple[str, str]] = {}  # by page: the exercise and source it runs
 
     @property
     def browser_version(self) -> str:
@@ -285,13 +287,14 @@ class Renderer:
         return render
 
     def render(self, exercise: Exercise, source: str, config: dict, limit: float,
-               size: tuple[int, int] | None = None) -> Render:
+               size: tuple[int, int] | None = None, role: str = "student") -> Render:
         """`source` in place of the exercise's shader, drawn in `config` at `size` (by default
-        the exercise's). The page is loaded first if need be (not counted); the swap has `limit` seconds."""
-        page = self.page(exercise)
-        if self._running.get(exercise.lesson) != (exercise.id, source):
+        the exercise's), on the lesson's page for `role` ("student", or "solution" for the
+        references). The page is loaded first if need be (not counted); the swap has `limit` seconds."""
+        page = self.page(exercise, role)
+        if self._running.get((exercise.lesson, role)) != (exercise.id, source):
             self._sources += 1
-            self._running[exercise.lesson] = (exercise.id, source)
+            self._running[(exercise.lesson, role)] = (exercise.id, source)
         width, height = size or exercise.size
         arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source, "uniforms": exercise.uniforms(),
                      "values": {**config, "width": width, "height": height}}
@@ -319,15 +322,15 @@ class Renderer:
         if self._sources >= SOURCES_PER_BROWSER:
             self._replace_browser()
 
-    def page(self, exercise: Exercise) -> Page:
+    def page(self, exercise: Exercise, role: str = "student") -> Page:
         """The lesson's warm page, loaded with the lesson's own files the first time."""
         if time.monotonic() - self._digest_checked > DIGEST_INTERVAL:
             self._check_site()
-        page = self._pages.get(exercise.lesson)
+        page = self._pages.get((exercise.lesson, role))
         if page is None or page.is_closed():
             page = self.open_page(exercise.lesson, config_query({}, exercise.size))
             page.wait_for_function(LOADED, timeout=PAGE_TIMEOUT * 1000)
-            self._pages[exercise.lesson] = page
+            self._pages[(exercise.lesson, role)] = page
         if page is not self._front:  # a page behind another gets its animation frames late (2.7 s against 0.4 s)
             page.bring_to_front()
             self._front = page
