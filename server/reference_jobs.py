@@ -22,19 +22,19 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing
 import os
 import re
 import threading
 import time
 import uuid
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from server.ambient_occlusion import ALGORITHM_VERSION, RAYS, SCENE_FILE, reference_image, scene_from_json
 from server.png import encode_png
+from server.workers import start_workers
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA_VARIABLE = "REALISMO_DATA"
@@ -44,7 +44,6 @@ DEFAULT_CACHE_MB = 200.0
 # the last would wait minutes: better to say so and let the page ask again.
 MAX_PENDING = 8
 BUSY_RETRY_SECONDS = 5  # a slot frees when the running job ends: seconds to half a minute
-PARENT_POLL_SECONDS = 0.5
 KEY = re.compile(r"[0-9a-f]{64}")
 
 
@@ -187,28 +186,8 @@ def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest, 
     progress.unlink(missing_ok=True)
 
 
-def _watch_parent(parent: int) -> None:
-    """Run in the worker as it starts: ends it when the server that started it is gone.
-
-    The worker waits for jobs on a pipe whose other end it holds too, so the server's
-    death never reaches it; and it holds the resource tracker's pipe, which therefore
-    ends only with it. A dead parent's children are adopted by another process, so
-    getppid() changes; prctl(PR_SET_PDEATHSIG) would not do: it fires when the
-    *thread* that spawned the worker ends, and the server's request threads come and go.
-    """
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(PARENT_POLL_SECONDS)
-        os._exit(1)  # not sys.exit: the main thread is blocked on the job pipe; the cache's writes are atomic
-
-    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
-
-
 def start_worker() -> Executor:
-    # spawn, not fork: the server's threads and event loop must not be copied into the worker.
-    return ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_watch_parent, initargs=(os.getpid(),))
+    return start_workers(1)
 
 
 class ReferenceJobs:

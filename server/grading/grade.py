@@ -37,7 +37,6 @@ import hashlib
 import json
 import os
 from collections import OrderedDict
-import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,6 +57,7 @@ from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LI
 from server.i18n import both_languages
 from server.png import decode_png, encode_png
 from server.reference_jobs import data_dir, write_atomically
+from server.workers import start_workers
 
 F_EQUAL = 0.0015
 F_WRONG = 0.008
@@ -188,7 +188,7 @@ def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
 
 @functools.cache
 def _comparer() -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(COMPARING_PROCESSES, mp_context=multiprocessing.get_context("spawn"))
+    return start_workers(COMPARING_PROCESSES)
 
 
 def _scored(image: Graded, reference: bytes, render: np.ndarray) -> ConfigResult:
