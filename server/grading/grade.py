@@ -2,32 +2,23 @@
 
 Each configuration's mean FLIP f maps to a score: f <= F_EQUAL is 100, f >= F_WRONG is 0,
 linear between. The exercise's score is the minimum over its configurations, rounded:
-the configurations exist so that a shader right in one view and wrong in another
-(hard-coded to one camera, right only for PCF 1×1) does not pass, and a mean would let
-two good images carry a wrong one.
+the listed ones and one drawn at random for the submission (graded_images). They exist
+so that a shader right in one view and wrong in another (hard-coded to one camera, right
+only for PCF 1×1, fitted to the listed lights) does not pass, and a mean would let two
+good images carry a wrong one.
 
 Calibration (`python -m server.grading check --all`, SwiftShader, 256×192): the
-solution's FLIP is exactly 0 in every configuration of every exercise (the same
-renderer draws the same pixels), and so are four equivalent rewrites tried
-(`clamp(dot(n, v), 0.0, 1.0) / (d + 1.0)` for the SSAO term, `dot(clipPlane,
-vec4(original, 1.0))` for the mirror, …); a colour off by one level of rounding in
-many pixels (`c * 1.0001`) is 0.0010–0.0013. The worst configuration of each known
-wrong answer and starter:
+solution's FLIP is exactly 0 in every configuration of every exercise (the same renderer
+draws the same pixels), and so is every correct rewrite in the folders (`right-*`, 19);
+a colour off by one level of rounding in many pixels (`c * 1.0001`) is 0.0010–0.0013.
+Each wrong answer's worst configuration is 0.0067 or more (the subtlest: an alpha
+truncated to tenths, 0.0067; PCF offsets on the diagonal and the SSAO guard
+max(d, 0.1), 0.0091; a 0.05 band kept behind the mirror, 0.0122): the README's table.
 
-    transparency-alpha   starter 0.0641, wrong-inverted 0.0388, wrong-constant 0.0233,
-                         wrong-in-colour 0.0827
-    projective-matrix    starter 0.0751, wrong-sign 0.0405, wrong-transposed 0.0390
-    shadow-lookup        starter 0.0298, wrong-no-bias 0.1608, wrong-bias-sign 0.2404,
-                         wrong-no-pcf 0.0041
-    mirror-clip          starter 0.0063, wrong-side 0.0340, wrong-point 0.0340
-    ssao-term            starter 0.1112, wrong-no-max 0.0159, wrong-no-falloff 0.0728,
-                         wrong-unnormalized 0.0679
-
-F_EQUAL = 0.0015 gives rounding differences their 100. The subtlest mistakes, PCF left
-out (0.0041: only the shadows' edges change) and the mirror's starter (0.0063: the box
-behind the mirror, a small patch), set F_WRONG = 0.008: they score 60 and 26, under
-the pass mark of 80, which a shader reaches at a mean FLIP of 0.0028 at most: twice
-the rounding (0.0013), two thirds of the subtlest mistake.
+F_EQUAL = 0.0015 gives rounding differences their 100. F_WRONG = 0.008 puts the pass
+mark of 80 at a mean FLIP of 0.0028 at most, twice the rounding (0.0013) and well under
+the subtlest mistake: the margin between the lowest right score and the highest wrong
+one is 80 points or more in every exercise (check.MIN_MARGIN asks 30).
 """
 
 from __future__ import annotations
