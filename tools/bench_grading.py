@@ -49,10 +49,11 @@ def answers(exercise: Exercise) -> list[tuple[str, str]]:
 
 
 def mixed(exercises: list[Exercise], count: int, tag: str) -> list[tuple[Exercise, str, str]]:
-    """`count` submissions taking every exercise's answers in turn, each made a new source."""
-    pool = [(exercise, name, source) for exercise in exercises for name, source in answers(exercise)]
-    return [(exercise, name, f"{source}\n// {tag} {i}\n") for i, (exercise, name, source) in
-            ((i, pool[i % len(pool)]) for i in range(count))]
+    """`count` submissions, the exercises in turn and each one's answers in turn, each made a
+    new source: any ten of them reach all five lessons' pages."""
+    pools = [[(exercise, name, source) for name, source in answers(exercise)] for exercise in exercises]
+    picked = (pools[i % len(pools)][(i // len(pools)) % len(pools[i % len(pools)])] for i in range(count))
+    return [(exercise, name, f"{source}\n// {tag} {i}\n") for i, (exercise, name, source) in enumerate(picked)]
 
 
 def post(url: str, exercise: Exercise, source: str) -> str:
