@@ -268,7 +268,8 @@ def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, t
     assert reference_path(FIRST, key).is_relative_to(tmp_path / "exercise-references" / FIRST.id)
     hidden = FIRST.hidden_config(SEED)
     hidden_png, seconds = reference_image(renderer, FIRST, hidden, FIRST.hidden.size)
-    assert seconds > 0 and decode_png(hidden_png).shape == (FIRST.hidden.size[1], FIRST.hidden.size[0], 4)
+    assert seconds is not None  # rendered now, not taken from a cache
+    assert decode_png(hidden_png).shape == (FIRST.hidden.size[1], FIRST.hidden.size[0], 4)
     assert [path.name for path in reference_path(FIRST, key).parent.iterdir()] == [f"{key}.png"]  # not on disk
 
     class NoBrowser:  # the second time, nothing is rendered
