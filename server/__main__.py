@@ -6,8 +6,7 @@ import argparse
 
 import uvicorn
 
-from server.app import create_app
-from server.exercises import ExerciseError
+from server.manifest import LessonError
 
 
 def main() -> None:
@@ -21,6 +20,11 @@ def main() -> None:
         parser.error("--graders must be 0 or more")
     # The graders load the pages from this server: through the loopback when it listens everywhere.
     host = "127.0.0.1" if args.host in ("0.0.0.0", "::", "") else args.host
+    try:  # the lessons' manifests are read when the app's modules are first imported
+        from server.app import create_app
+        from server.exercises import ExerciseError
+    except LessonError as error:  # a lesson's manifest: say which file and field, do not start
+        raise SystemExit(f"Realismo visual will not start: {error}") from None
     try:
         app = create_app(graders=args.graders, site_url=f"http://{host}:{args.port}")
     except ExerciseError as error:  # an instructor's folder: say which file and field, do not start

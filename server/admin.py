@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path, PurePath
 
-from server.reference_jobs import data_dir, write_atomically
+from server.storage import data_dir, write_atomically
 
 SECONDS_PER_DAY = 86400.0
 # The kinds `usage` reports, in its order: key → label (Spanish / English).

@@ -292,7 +292,7 @@ def accessibility(
     return result
 
 
-def reference_image(
+def ray_traced_image(
     scene: Scene,
     view: Sequence[float],
     projection: Sequence[float],

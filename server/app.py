@@ -9,18 +9,32 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException
+from starlette.middleware.gzip import GZipMiddleware
+from starlette.types import ASGIApp
 
 from server import api, exercise_pages, pages, reference_api, submissions
 from server.exercises import EXERCISES_DIR, load_exercises
-from server.static import VENDOR_DIRS, WEB_DIR, RevalidatedStaticFiles
+from server.http_policy import HeadAsGet, SecurityHeaders
+from server.static import IMPORT_MAP, VENDOR_DIRS, WEB_DIR, RevalidatedStaticFiles
 from server.submissions import CLIENT_COOKIE
+
+GZIP_MINIMUM_BYTES = 1024
+
+
+class Site(FastAPI):
+    def build_middleware_stack(self) -> ASGIApp:
+        # Around Starlette's own outermost layer, which answers an unhandled error with a 500:
+        # that response carries the security headers too.
+        return SecurityHeaders(super().build_middleware_stack())
 
 
 def create_app(graders: int = 0, site_url: str | None = None) -> FastAPI:
     """Raises ExerciseError, naming the file and the field, if an exercise is malformed.
     `graders` grading threads run in the server, rendering from `site_url` (its own address)."""
-    app = FastAPI(title="Realismo visual", docs_url="/api/docs", redoc_url=None, openapi_url="/api/openapi.json")
+    # The API's documentation is server/api.py's own page: FastAPI's loads Swagger UI from a CDN.
+    app = Site(title="Realismo visual", docs_url=None, redoc_url=None, openapi_url="/api/openapi.json")
     app.state.exercises = load_exercises()
+    pages.templates.env.globals["import_map"] = IMPORT_MAP  # the pages' one inline script (server/http_policy.py)
     app.include_router(pages.router)
     app.include_router(exercise_pages.router)
     app.include_router(api.router)
@@ -31,6 +45,12 @@ def create_app(graders: int = 0, site_url: str | None = None) -> FastAPI:
     for name, directory in VENDOR_DIRS.items():
         app.mount(f"/vendor/{name}", RevalidatedStaticFiles(directory=directory, check_dir=False), name=name)
 
+    # Starlette's gzip leaves alone what is small, already compressed (PNG and the other image
+    # and font formats, a Content-Encoding), partial (206) or an event stream; a file streams
+    # through it in chunks. Added first, it is the innermost: it sees each response as made,
+    # not re-streamed by identify_client (which would hide the size of a small one).
+    app.add_middleware(GZipMiddleware, minimum_size=GZIP_MINIMUM_BYTES)
+
     @app.middleware("http")
     async def identify_client(request: Request, call_next: Callable[[Request], Awaitable[Response]]) -> Response:
         """A page's first visit gets a random id, what the grading queue's per-client limit counts
@@ -40,6 +60,9 @@ def create_app(graders: int = 0, site_url: str | None = None) -> FastAPI:
             response.set_cookie(CLIENT_COOKIE, uuid.uuid4().hex, max_age=365 * 24 * 3600, httponly=True,
                                 samesite="lax")
         return response
+
+    # HEAD goes around everything, so that its headers, Content-Length included, are GET's.
+    app.add_middleware(HeadAsGet)
 
     @app.exception_handler(HTTPException)
     async def http_error(request: Request, error: HTTPException) -> Response:

@@ -8,7 +8,7 @@ and the pass mark), the starter shader with its TODOs, the solution
 and the known answers the score is calibrated on: wrong ones as students write them,
 and correct rewrites, each saying what it is in a `// Wrong: …` or `// Right: …` line.
 Loading makes the folder and the solution private to the server's own user (the
-grader's browser runs as another: tools/browser.py).
+grader's browser runs as another: server/browser.py).
 
 A mistake in any folder stops the server with a message that names the file and
 the field (ExerciseError), so a class never meets a broken exercise.
@@ -155,19 +155,6 @@ def verdict(answer: Path) -> str:
     return found.group(1) if found else ""
 
 
-def _param_value(param: Param, value: Any) -> Any:
-    """The value if it is valid for the lesson parameter (as the page would accept it), else None."""
-    if param.type == "bool":
-        return value if isinstance(value, bool) else None
-    if param.type == "choice":
-        return value if value in param.choices else None
-    if param.type in ("number", "int") and isinstance(value, int | float) and not isinstance(value, bool):
-        if param.type == "int" and not float(value).is_integer():
-            return None
-        return value if param.minimum <= value <= param.maximum else None
-    return None
-
-
 def _configs(path: Path, data: dict, lesson: str) -> tuple[dict[str, Any], ...]:
     configs = data.get("configs")
     if not isinstance(configs, list) or len(configs) < MIN_CONFIGS:
@@ -182,7 +169,7 @@ def _configs(path: Path, data: dict, lesson: str) -> tuple[dict[str, Any], ...]:
                 raise ExerciseError(path, f"configs[{index}].{name}", "is set by the grader (field «size»)")
             if name not in params:
                 raise ExerciseError(path, f"configs[{index}].{name}", f"is not a parameter of the lesson «{lesson}»")
-            if _param_value(params[name], value) is None:
+            if not params[name].accepts(value):
                 raise ExerciseError(path, f"configs[{index}].{name}", f"{value!r} is not a valid value")
         checked.append(dict(config))
     if len({tuple(sorted(config.items())) for config in checked}) < len(checked):
@@ -234,7 +221,7 @@ def _hidden(path: Path, data: dict, lesson: str) -> Hidden:
         param = params.get(name)
         if param is None or name in ("width", "height"):
             raise ExerciseError(path, field, f"is not a parameter of the lesson «{lesson}» the grader may set")
-        if not isinstance(bounds, list) or not bounds or any(_param_value(param, value) is None for value in bounds):
+        if not isinstance(bounds, list) or not bounds or not all(param.accepts(value) for value in bounds):
             raise ExerciseError(path, field, f"must list valid values of {name}, not {bounds!r}")
         if param.type in ("number", "int"):
             steps = (bounds[-1] - bounds[0]) / param.step if len(bounds) == 2 else -1
@@ -271,6 +258,9 @@ def load_exercise(folder: Path) -> Exercise:
         raise ExerciseError(path, "shader", f"must name a lesson shader such as «shaders/phong.frag», not {shader!r}")
     if not (WEB_DIR / shader).is_file() or ".." in shader:
         raise ExerciseError(path, "shader", f"names {shader}, which is not in web/shaders/")
+    if shader not in DEMOS_BY_SLUG[lesson].shaders:
+        raise ExerciseError(path, "shader", f"names {shader}, which the lesson «{lesson}» does not use "
+                                            "(its manifest's «shaders»)")
     suffix = Path(shader).suffix
     starter = _file(path, folder, "starter", data.get("starter"))
     solution = _file(path, folder, "solution", data.get("solution"))
@@ -320,7 +310,7 @@ def load_exercises(directory: Path | None = None) -> dict[str, Exercise]:
 def _make_private(exercise: Exercise) -> None:
     """The folder 0700 (its wrong answers are near-solutions) and the solution 0600, where a
     checkout gives 0755 and 0644: the grader reads the solution and hands the page only
-    its source, so the browser's user (tools/browser.py) needs to open none of these."""
+    its source, so the browser's user (server/browser.py) needs to open none of these."""
     for path, mode in ((exercise.folder, 0o700), (exercise.solution, 0o600)):
         if path.stat().st_mode & 0o077:
             try:

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse
@@ -20,84 +18,11 @@ templates = Jinja2Templates(directory=str(Path(__file__).with_name("templates"))
 router = APIRouter()
 
 
-@dataclass(frozen=True)
-class LessonPage:
-    template: str
-    listings: Callable[[], list[Listing]]  # read at request time: never stale
-
-
-LESSON_PAGES: dict[str, LessonPage] = {
-    "transparency": LessonPage(
-        "lessons/transparency.html",
-        lambda: [
-            region("js/lessons/transparency.js", "drawTransparent"),
-            region("js/lessons/transparency.js", "drawScene"),
-            region("js/lessons/transparency.js", "sortTransparent"),
-            whole_file("shaders/phong.vert"),
-            whole_file("shaders/phong.frag"),
-            whole_file("shaders/phong-vertex.glsl"),
-            whole_file("shaders/phong-light.glsl"),
-        ],
-    ),
-    "projective-shadows": LessonPage(
-        "lessons/projective-shadows.html",
-        lambda: [
-            region("js/lessons/projective-shadows.js", "drawScene"),
-            region("js/lessons/projective-shadows.js", "drawShadows"),
-            region("js/lessons/projective-shadows.js", "shadowMatrix"),
-            whole_file("shaders/shadow-object.vert"),
-            whole_file("shaders/flat-colour.frag"),
-        ],
-    ),
-    "shadow-mapping": LessonPage(
-        "lessons/shadow-mapping.html",
-        lambda: [
-            region("js/lessons/shadow-mapping.js", "drawScene"),
-            region("js/lessons/shadow-mapping.js", "depthPass"),
-            region("js/lessons/shadow-mapping.js", "cameraPass"),
-            region("js/lessons/shadow-mapping.js", "shadowMap"),
-            region("js/lessons/shadow-mapping.js", "lightCamera"),
-            region("js/lessons/shadow-mapping.js", "showShadowMap"),
-            whole_file("shaders/shadow-lit.frag"),
-            whole_file("shaders/shadow-lit.vert"),
-            whole_file("shaders/shadow-position.vert"),
-            whole_file("shaders/shadow-depth.frag"),
-            whole_file("shaders/shadow-map-view.frag"),
-            whole_file("shaders/phong-light.glsl"),
-            whole_file("shaders/phong-vertex.glsl"),
-        ],
-    ),
-    "mirrors": LessonPage(
-        "lessons/mirrors.html",
-        lambda: [
-            region("js/lessons/mirrors.js", "drawScene"),
-            region("js/lessons/mirrors.js", "stencilMirror"),
-            region("js/lessons/mirrors.js", "textureMirror"),
-            region("js/lessons/mirrors.js", "reflectionMatrix"),
-            whole_file("shaders/mirror-reflected.frag"),
-            whole_file("shaders/mirror-texture.vert"),
-            whole_file("shaders/mirror-texture.frag"),
-            whole_file("shaders/mirror-texture-view.frag"),
-        ],
-    ),
-    "ssao": LessonPage(
-        "lessons/ssao.html",
-        lambda: [
-            region("js/lessons/ssao.js", "drawScene"),
-            region("js/lessons/ssao.js", "geometryPass"),
-            region("js/lessons/ssao.js", "occlusionPass"),
-            region("js/lessons/ssao.js", "blurPass"),
-            region("js/lessons/ssao.js", "lightingPass"),
-            region("js/lessons/ssao.js", "sampleKernel"),
-            whole_file("shaders/ssao-geometry.frag"),
-            whole_file("shaders/ssao.frag"),
-            whole_file("shaders/ssao-position.glsl"),
-            whole_file("shaders/ssao-blur.frag"),
-            whole_file("shaders/ssao-lit.frag"),
-            whole_file("shaders/ssao-view.frag"),
-        ],
-    ),
-}
+def lesson_listings(demo: Demo) -> list[Listing]:
+    """The code the lesson's manifest lists, read at request time: never stale."""
+    return [region(demo.module, name) for name in demo.listing.regions] + [
+        whole_file(name) for name in demo.listing.files
+    ]
 
 
 def page_context(request: Request, **extra) -> dict:
@@ -128,16 +53,16 @@ def lesson(request: Request, slug: str) -> HTMLResponse:
         return not_found(request, "notfound.demo", slug=slug)
     if not demo.built:
         return not_found(request, "notbuilt.body", title=translate(demo.title_key, choose_language(request)[0]))
-    page = LESSON_PAGES[slug]
-    context = page_context(request, demo=demo, listings=page.listings())
+    context = page_context(request, demo=demo, listings=lesson_listings(demo))
     context["page_data"] = page_data(demo, context["lang"])
-    return templates.TemplateResponse(request, page.template, context)
+    return templates.TemplateResponse(request, demo.template, context)
 
 
 def page_data(demo: Demo, lang: str, **extra) -> Markup:
     """What the lesson's JavaScript needs: its schema and the messages in the page language
     (and what else the page carries, such as an exercise's starter)."""
-    data = {"slug": demo.slug, "lang": lang, "demo": demo_schema(demo), "messages": messages_for(lang), **extra}
+    data = {"slug": demo.slug, "module": f"/static/{demo.module}", "lang": lang, "demo": demo_schema(demo),
+            "messages": messages_for(lang), **extra}
     # "</" cannot appear inside the <script> element that carries this JSON.
     return Markup(json.dumps(data, ensure_ascii=False).replace("</", "<\\/"))
 

@@ -26,18 +26,16 @@ import os
 import re
 import threading
 import time
-import uuid
 from concurrent.futures import Executor, Future
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from server.ambient_occlusion import ALGORITHM_VERSION, RAYS, SCENE_FILE, reference_image, scene_from_json
+from server.ambient_occlusion import ALGORITHM_VERSION, RAYS, SCENE_FILE, ray_traced_image, scene_from_json
 from server.png import encode_png
+from server.storage import data_dir, write_atomically
 from server.workers import start_workers
 
-ROOT = Path(__file__).resolve().parent.parent
-DATA_VARIABLE = "REALISMO_DATA"
 CACHE_VARIABLE = "REALISMO_REFERENCE_CACHE_MB"
 DEFAULT_CACHE_MB = 200.0
 # A page polls while its reference waits; past this many distinct references waiting,
@@ -45,11 +43,6 @@ DEFAULT_CACHE_MB = 200.0
 MAX_PENDING = 8
 BUSY_RETRY_SECONDS = 5  # a slot frees when the running job ends: seconds to half a minute
 KEY = re.compile(r"[0-9a-f]{64}")
-
-
-def data_dir() -> Path:
-    """The server's data directory; read at every request, so that a test can point it at a temporary folder."""
-    return Path(os.environ.get(DATA_VARIABLE) or ROOT / "data")
 
 
 def cache_dir() -> Path:
@@ -113,14 +106,6 @@ def _progress_path(directory: Path, key: str) -> Path:
     return directory / f"{key}.progress"
 
 
-def write_atomically(path: Path, data: bytes) -> None:
-    """A reader (or a second server sharing the folder) sees the old file or the new one, never half."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f"{path.name}.{uuid.uuid4().hex}.tmp")
-    temporary.write_bytes(data)
-    os.replace(temporary, path)
-
-
 def _read_json(path: Path) -> dict | float | None:
     try:
         return json.loads(path.read_bytes())
@@ -172,7 +157,7 @@ def compute(directory: Path, key: str, scene: bytes, request: ReferenceRequest, 
     progress = _progress_path(directory, key)
     write_atomically(progress, b"0")
     start = time.perf_counter()
-    image = reference_image(
+    image = ray_traced_image(
         scene_from_json(scene), request.view, request.projection, request.width, request.height, request.radius,
         request.rays, progress=lambda done: write_atomically(progress, f"{done:.4f}".encode()),
     )

@@ -7,9 +7,11 @@ Cache-Control that makes browsers revalidate, so an edited shader shows at once.
 
 from __future__ import annotations
 
+import json
 import mimetypes
 from pathlib import Path
 
+from markupsafe import Markup
 from starlette.staticfiles import StaticFiles
 from starlette.types import Scope
 
@@ -25,7 +27,12 @@ VENDOR_DIRS: dict[str, Path] = {
     "highlight": NODE_MODULES / "@highlightjs" / "cdn-assets" / "es",
     "highlight-styles": NODE_MODULES / "@highlightjs" / "cdn-assets" / "styles",
     "editor": BUILD_DIR / "editor",  # CodeMirror bundled by esbuild from web/js/editor/entry.js
+    "swagger-ui": NODE_MODULES / "swagger-ui-dist",  # the API's documentation page, /api/docs
 }
+
+# The lessons import gl-matrix by its bare name. The pages carry this map inline (Chromium
+# reads no import map from a file), and the Content-Security-Policy allows it by its hash.
+IMPORT_MAP = Markup(json.dumps({"imports": {"gl-matrix": "/vendor/gl-matrix/index.js"}}))
 
 for extension, mime in {
     ".glsl": "text/plain",

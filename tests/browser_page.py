@@ -10,24 +10,17 @@ import numpy as np
 # Chromium's own notices that are not errors of the page.
 IGNORED_CONSOLE = ("GPU stall due to ReadPixels",)
 
-# In place of a load, one demo.set() of every parameter: the schema's defaults (every
-# group), then `values`. Only on a page that still shows `slug` as a load left it: no
-# language in the URL, no warning, no error, nothing scrolled or focused. Resolves false
-# when the page does not qualify or set() refuses a value: an invalid or unknown
-# parameter must go through the URL, which warns about it.
+# In place of a load, demo.load(values): the schema's defaults, then `values`, in one
+# frame. Only on a page that still shows `slug` as a load left it: no language in the
+# URL, no warning, no error, nothing scrolled or focused. Resolves false when the page
+# does not qualify or load() refuses a value: an invalid or unknown parameter must go
+# through the URL, which warns about it.
 SET_IN_PLACE = """async ({ slug, values }) => {
     const demo = window.demo;
     if (location.pathname !== `/demos/${slug}` || new URLSearchParams(location.search).has("lang") || !demo?.ready
         || document.querySelector("#demo-warnings .warning") || !document.getElementById("demo-error").hidden
         || window.scrollX || window.scrollY || document.activeElement !== document.body) return false;
-    try {
-        await demo.ready;
-        const schema = JSON.parse(document.getElementById("page-data").textContent).demo.params;
-        await demo.set({ ...Object.fromEntries(schema.map((param) => [param.name, param.default])), ...values });
-        return true;
-    } catch {
-        return false;
-    }
+    return demo.ready.then(() => demo.load(values)).then(() => true, () => false);
 }"""
 
 
@@ -59,7 +52,7 @@ class DemoPage:
         self, slug: str, query: str | dict = "", *, width: int = 240, height: int = 180, fresh: bool = False
     ) -> "DemoPage":
         """Shows the lesson at a small fixed size and waits for its complete frame. A page
-        already showing the lesson gets every parameter by one demo.set() (SET_IN_PLACE)
+        already showing the lesson gets every parameter by one demo.load() (SET_IN_PLACE)
         instead of a load (0.8 s) when the query names each valid parameter once; `fresh`
         forces the load, for tests of what loading does (the URL, warnings, language) or
         of the page as loaded (accessibility, keyboard focus)."""
@@ -71,7 +64,7 @@ class DemoPage:
         in_place = not fresh and len(dict(pairs)) == len(pairs)  # a repeated name warns
         if not (in_place and self.page.evaluate(SET_IN_PLACE, {"slug": slug, "values": {**size, **dict(pairs)}})):
             self.page.goto(f"{self.base_url}/demos/{slug}?{'&'.join(part for part in (urlencode(size), query) if part)}")
-            self.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
+            self.page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
             self.page.evaluate("window.demo.ready.then(() => true)")
         self.context = self.page.evaluate(
             """() => {

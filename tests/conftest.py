@@ -3,9 +3,9 @@ from __future__ import annotations
 import pytest
 from playwright.sync_api import sync_playwright
 
+from server.browser import launch
+from server.local_site import live_server
 from tests.browser_page import DemoPage
-from tools.browser import launch
-from tools.live_server import live_server
 
 FAILED = pytest.StashKey[bool]()
 

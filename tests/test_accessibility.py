@@ -1,25 +1,49 @@
-"""Accessibility: axe-core over every page, labels, the canvas's text alternative, the keyboard.
+"""Accessibility: axe-core over every page at two widths, nothing wider than a phone, the
+exercise editor's 80 columns, labels, the canvas's text alternative, the keyboard.
 
-axe-core comes from npm (package.json) and is injected from disk, so nothing is
-fetched and the site never serves it.
+axe-core comes from npm (package.json) and is evaluated from disk, so nothing is
+fetched and the site never serves it (a script tag it added would be inline, which
+the site's Content-Security-Policy refuses).
 """
 
 from __future__ import annotations
 
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
+from fastapi.testclient import TestClient
 
+from server.app import create_app
 from server.catalog import DEMOS
+from server.exercises import load_exercises
+from server.i18n import translate
+from tests.browser_page import IGNORED_CONSOLE
 
-AXE = Path(__file__).resolve().parent.parent / "node_modules" / "axe-core" / "axe.min.js"
+AXE_SOURCE = (Path(__file__).resolve().parent.parent / "node_modules" / "axe-core" / "axe.min.js").read_text()
 BLOCKING = ("serious", "critical")
 LESSONS = [demo.slug for demo in DEMOS if demo.built]
-PAGES = ["/", "/?lang=en", "/demos/no-such-lesson", *[f"/demos/{demo.slug}" for demo in DEMOS if not demo.built]]
+EXERCISES = list(load_exercises())
+NOT_FOUND = "/demos/no-such-lesson"
+# Every page of the site, as it loads (no small canvas: axe must see the real page).
+PAGES = [
+    "/", "/?lang=en", *[f"/demos/{slug}{lang}" for slug in LESSONS for lang in ("", "?lang=en")],
+    "/exercises/", *[f"/exercises/{exercise}" for exercise in EXERCISES], NOT_FOUND,
+    *[f"/demos/{demo.slug}" for demo in DEMOS if not demo.built],
+]
+VIEWPORTS = {"1280x720": (1280, 720), "390x844": (390, 844)}
+PHONE_WIDTH = 390
+
+# A page is complete with its lesson's first frame (window.demo.ready), an exercise's editor
+# and the fonts. A function, not an expression: Playwright would eval that at every poll,
+# which the Content-Security-Policy refuses.
+STARTED = """() => (!document.getElementById("demo-canvas") || (window.demo !== undefined && window.demo.ready !== null))
+    && (!document.getElementById("exercise-editor") || document.querySelector("#exercise-editor .cm-content") !== null)"""
+COMPLETE = "async () => { await window.demo?.ready; await document.fonts.ready; return true; }"
 
 
 def axe_violations(page) -> list[dict]:
-    page.add_script_tag(path=str(AXE))
+    page.evaluate(AXE_SOURCE)
     return page.evaluate(
         """() => axe.run(document, { resultTypes: ["violations"] }).then((results) =>
             results.violations.map((v) => ({ id: v.id, impact: v.impact, help: v.help,
@@ -32,12 +56,123 @@ def assert_no_blocking(violations: list[dict]) -> None:
     assert not blocking, "\n".join(f"{v['impact']} {v['id']}: {v['help']} at {v['nodes'][:5]}" for v in blocking)
 
 
+class ViewportPage:
+    """One page of a browser context of its own at one viewport size, loaded anew for each
+    path; the errors it logged since the last load are kept."""
+
+    def __init__(self, browser, base_url: str, size: tuple[int, int]):
+        width, height = size
+        self.context = browser.new_context(viewport={"width": width, "height": height}, device_scale_factor=1,
+                                           locale="es-ES")
+        self.page = self.context.new_page()
+        self.base_url = base_url
+        self.problems: list[str] = []
+        self.page.on("console", lambda message: message.type == "error" and not any(
+            text in message.text for text in IGNORED_CONSOLE) and self.problems.append(message.text))
+        self.page.on("pageerror", lambda error: self.problems.append(f"page error: {error}"))
+
+    def load(self, path: str) -> None:
+        self.problems.clear()
+        response = self.page.goto(self.base_url + path)
+        self.page.wait_for_function(STARTED, timeout=30_000)
+        self.page.evaluate(COMPLETE)
+        if response.status == 404:  # the page itself is the 404: Chromium logs its status, nothing else may
+            self.problems = [problem for problem in self.problems if "status of 404" not in problem]
+
+
+@pytest.fixture(scope="module")
+def viewport_pages(browser, server_url):
+    pages = {name: ViewportPage(browser, server_url, size) for name, size in VIEWPORTS.items()}
+    yield pages
+    for page in pages.values():
+        page.context.close()
+
+
+@pytest.mark.parametrize("viewport", VIEWPORTS)
 @pytest.mark.parametrize("path", PAGES)
-def test_static_pages_pass_axe(demo_page, path):
-    response = demo_page.page.goto(demo_page.base_url + path)
-    if response.status == 404:  # the page itself is the 404: Chromium logs its status, nothing else may
-        demo_page.problems = [problem for problem in demo_page.problems if "status of 404" not in problem]
-    assert_no_blocking(axe_violations(demo_page.page))
+def test_every_page_passes_axe_and_fits_a_phone(viewport_pages, viewport, path):
+    """At 390 px nothing is wider than the window: a wide listing or formula scrolls in its own
+    box (which the keyboard reaches: axe's scrollable-region-focusable)."""
+    site = viewport_pages[viewport]
+    site.load(path)
+    assert_no_blocking(axe_violations(site.page))
+    if VIEWPORTS[viewport][0] == PHONE_WIDTH:
+        widths = site.page.evaluate(
+            "() => [document.documentElement.scrollWidth, document.documentElement.clientWidth]")
+        assert widths == [PHONE_WIDTH, PHONE_WIDTH], f"{path} is {widths[0]} px wide in a {widths[1]} px window"
+    assert site.problems == []
+
+
+@pytest.mark.parametrize("exercise", EXERCISES)
+def test_the_exercise_editor_shows_80_columns_beside_the_canvas(viewport_pages, exercise):
+    """At 1280×720, 80 columns of the editor's own monospace text fit in what its box shows
+    beside the gutters (measured on a line of the starter), and the canvas stands beside it."""
+    site = viewport_pages["1280x720"]
+    site.load(f"/exercises/{exercise}")
+    measured = site.page.evaluate(
+        """() => {
+            const box = document.getElementById("exercise-editor");
+            const line = [...box.querySelectorAll(".cm-line")]
+                .reduce((longest, next) => (next.textContent.length > longest.textContent.length ? next : longest));
+            const text = document.createRange();
+            text.selectNodeContents(line);
+            const style = getComputedStyle(line);
+            const boxRect = box.getBoundingClientRect();
+            const visibleRight = boxRect.left + box.clientLeft + box.clientWidth - parseFloat(style.paddingRight);
+            const textLeft = line.getBoundingClientRect().left + parseFloat(style.paddingLeft);
+            return {
+                column: text.getBoundingClientRect().width / line.textContent.length,
+                visible: visibleRight - textLeft,
+                scrolled: box.scrollLeft,
+                editorRight: boxRect.right,
+                canvasLeft: document.getElementById("demo-canvas").getBoundingClientRect().left,
+            };
+        }"""
+    )
+    assert measured["scrolled"] == 0
+    assert 80 * measured["column"] <= measured["visible"], measured
+    assert measured["canvasLeft"] >= measured["editorRight"], measured
+    assert site.problems == []
+
+
+class _ListingParser(HTMLParser):
+    """Each <pre> of a page, its attributes and the text of the <summary> before it (in a
+    listing's <details>, its title)."""
+
+    def __init__(self):
+        super().__init__()
+        self.listings: list[tuple[dict[str, str | None], str]] = []
+        self._summary: str | None = None
+        self._last_summary = ""
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "summary":
+            self._summary = ""
+        elif tag == "pre":
+            self.listings.append((dict(attrs), self._last_summary))
+
+    def handle_endtag(self, tag):
+        if tag == "summary":
+            self._last_summary, self._summary = self._summary or "", None
+
+    def handle_data(self, data):
+        if self._summary is not None:
+            self._summary += data
+
+
+@pytest.mark.parametrize("lang", ["es", "en"])
+def test_every_listing_is_focusable_and_named_after_its_file(lang):
+    """A listing wider than its column scrolls: the keyboard reaches it and it says which
+    file it shows (server/templates/demo.html). A lesson page has no other <pre>."""
+    client = TestClient(create_app())
+    for slug in LESSONS:
+        html = client.get(f"/demos/{slug}?lang={lang}").text
+        parser = _ListingParser()
+        parser.feed(html)
+        assert len(parser.listings) == html.count('<code class="listing '), slug
+        for pre, title in parser.listings:
+            assert pre["tabindex"] == "0" and pre["role"] == "region", slug
+            assert pre["aria-label"] == translate("code.listing", lang).format(file=title), slug
 
 
 @pytest.mark.parametrize("slug", LESSONS)

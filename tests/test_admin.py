@@ -23,7 +23,8 @@ from server.app import create_app
 from server.grading.queue import QUEUE_VARIABLE
 from server.i18n import translate
 from server.png import encode_png
-from server.reference_jobs import DATA_VARIABLE, ROOT
+from server.static import ROOT
+from server.storage import DATA_VARIABLE
 from tests.test_exercise_page import SIZE, wait_ready
 
 DAY = 86400.0
@@ -248,7 +249,7 @@ def test_the_page_shows_a_pruned_results_scores_and_says_the_images_are_gone(bro
         page.goto(f"{server_url}/exercises/{EXERCISE}?{SIZE}")
         wait_ready(page)
         page.locator("#exercise-submit").click()
-        page.wait_for_function("document.querySelectorAll('#exercise-result figure').length > 0", timeout=30_000)
+        page.wait_for_function("() => document.querySelectorAll('#exercise-result figure').length > 0", timeout=30_000)
         assert page.locator("#exercise-submit-status").inner_text().startswith("Nota: 80 / 100")
         figures = page.locator("#exercise-result figure")
         assert figures.count() == CONFIGS and page.locator("#exercise-result img").count() == 0

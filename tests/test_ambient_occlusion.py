@@ -10,7 +10,7 @@ import pytest
 
 import server.ambient_occlusion as ao
 from server.ambient_occlusion import Scene, SceneObject, accessibility, model_matrix
-from tests.oracle import Rays, camera_rays, hit_object, nearest_hit
+from tests.oracle.rays import Rays, camera_rays, hit_object, nearest_hit
 
 RADIUS = 0.5
 # A plane this large is infinite for rays of length RADIUS from points near its centre.
@@ -125,7 +125,7 @@ def default_view(width: int, height: int) -> tuple[list[float], list[float]]:
 
 
 def test_primary_hits_agree_with_the_oracle_on_the_default_view():
-    """Which object every pixel sees, against tests/oracle.py's own rays and intersections;
+    """Which object every pixel sees, against tests/oracle/rays.py's own rays and intersections;
     each point projects back to its pixel centre and lies on its object's surface."""
     width, height = 96, 64
     view, projection = default_view(width, height)
@@ -176,7 +176,7 @@ def test_culling_and_chunking_change_nothing(monkeypatch):
     assert culled.min() < 0.5 and np.median(culled) > 0.9  # both corners and open floor are in view
 
 
-def test_reference_image_of_the_default_view():
+def test_ray_traced_image_of_the_default_view():
     """Grey round(255·A) with alpha 255 on surfaces, transparent black on the background;
     the open floor in front is unoccluded, and the floor at the foot of the back wall has
     the one-wall value for its distance h to the wall (one point: its 64 rays have a
@@ -184,7 +184,7 @@ def test_reference_image_of_the_default_view():
     width, height = 96, 64
     view, projection = default_view(width, height)
     scene = ao.load_scene()
-    image = ao.reference_image(scene, view, projection, width, height, RADIUS)
+    image = ao.ray_traced_image(scene, view, projection, width, height, RADIUS)
     surface = ao.primary_hits(scene, view, projection, width, height)
     assert image.shape == (height, width, 4) and image.dtype == np.uint8
     background = (surface.objects < 0).reshape(height, width)

@@ -117,6 +117,20 @@ def test_set_rejects_bad_values_and_keeps_the_state(demo_page):
     assert demo_page.params()["alpha"] == 0.5 and demo_page.params()["faces"] == "two-pass"
 
 
+def test_load_is_the_defaults_then_the_values_or_nothing(demo_page):
+    """demo.load(): every parameter not given goes back to its default, in one frame;
+    a bad value rejects and changes nothing."""
+    demo_page.open("transparency", "sort=none&alpha=0.3")
+    demo_page.page.evaluate("() => window.demo.load({ faces: 'none', width: 240, height: 180 })")
+    params = demo_page.params()
+    assert (params["faces"], params["sort"], params["alpha"]) == ("none", "back-to-front", 0.5)
+    message = demo_page.page.evaluate(
+        "() => window.demo.load({ alpha: 2 }).then(() => 'accepted', (error) => error.message)"
+    )
+    assert message != "accepted" and "«alpha»" in message
+    assert demo_page.params() == params
+
+
 def test_keyboard_and_mouse_orbit_the_camera(demo_page):
     demo_page.open("transparency", fresh=True)
     canvas = demo_page.page.locator("#demo-canvas")
@@ -191,7 +205,7 @@ def test_default_canvas_fits_the_page_at_the_device_pixel_ratio(browser, server_
     try:
         page = context.new_page()
         page.goto(f"{server_url}/demos/transparency")
-        page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+        page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
         size = page.evaluate(
             "window.demo.ready.then((demo) => [demo.canvas.width, demo.canvas.height, demo.canvas.clientWidth])"
         )
@@ -217,7 +231,7 @@ def test_one_finger_orbits_and_two_fingers_pinch(browser, server_url):
     try:
         page = context.new_page()
         page.goto(f"{server_url}/demos/transparency?width=300&height=200")
-        page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+        page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
         page.evaluate("window.demo.ready.then(() => true)")
         box = page.locator("#demo-canvas").bounding_box()
         x, y = box["x"] + 150, box["y"] + 100
@@ -244,7 +258,7 @@ def test_the_language_switch_keeps_the_state(demo_page):
     demo_page.open("transparency")
     demo_page.set(faces="none")
     demo_page.page.click("a.lang-switch")
-    demo_page.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    demo_page.page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
     demo_page.page.evaluate("window.demo.ready.then(() => true)")
     assert demo_page.params()["faces"] == "none"
     assert demo_page.page.locator("html").get_attribute("lang") == "en"
@@ -278,7 +292,7 @@ def test_a_lost_context_is_reported_and_restored(demo_page):
     assert "contexto WebGL" in error.inner_text()
     with demo_page.page.expect_navigation():
         demo_page.page.evaluate("() => window.lose.restoreContext()")
-    demo_page.page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    demo_page.page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
     demo_page.page.evaluate("window.demo.ready.then(() => true)")
     demo_page.snapshot()
 

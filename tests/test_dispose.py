@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import re
-import time
 
 import numpy as np
 import pytest
@@ -90,36 +89,49 @@ def test_reloading_keeps_the_live_gl_objects_of_one_load(demo_page, slug):
 @pytest.mark.dirty_page
 def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_page):
     """SSAO's poll for the ray-traced reference, still in flight when its state is
-    freed: the answer it gets afterwards must not go into the deleted texture (a GL
-    error); the new state asks for the same reference and shows it."""
+    freed: dispose() aborts the request (the browser reports it failed), so no answer
+    reaches the deleted texture (a GL error), not even one the server sends after;
+    the new state asks for the same reference and shows it."""
     page = demo_page.page
-    released = {"done": False, "answered": 0}
+    released = {"done": False}
+    held = []  # the old state's request, left unanswered until its state is freed
+    asked = {"count": 0}
     # A grey ramp, left to right, with a surface on every pixel.
     ramp = np.linspace(0, 255, SIZE["width"]).round().astype(np.uint8)
     reference = np.empty((SIZE["height"], SIZE["width"], 4), np.uint8)
     reference[..., :3] = ramp[None, :, None]
     reference[..., 3] = 255
+    done = {"status": "done", "progress": 1, "image": "/api/ssao/reference/test.png", "seconds": 0.1}
 
     def answer(route):
-        body = {"status": "computing", "progress": 0.5}
         if released["done"]:
-            body = {"status": "done", "progress": 1, "image": "/api/ssao/reference/test.png", "seconds": 0.1}
-            released["answered"] += 1
-        route.fulfill(status=200 if released["done"] else 202, body=json.dumps(body), content_type="application/json")
+            route.fulfill(status=200, body=json.dumps(done), content_type="application/json")
+        elif asked["count"] == 1:
+            asked["count"] += 1
+            held.append(route)  # the poll's second question: in flight when the state goes
+        else:
+            asked["count"] += 1
+            route.fulfill(status=202, body=json.dumps({"status": "computing", "progress": 0.5}),
+                          content_type="application/json")
 
     page.route(re.compile(r"/api/ssao/reference\?"), answer)
     image = encode_png(reference)
     page.route("**/api/ssao/reference/test.png", lambda route: route.fulfill(body=image, content_type="image/png"))
     demo_page.open("ssao", {"view": "ground-truth"}, fresh=True, **SIZE)
     page.wait_for_function("() => window.demo.info().reference.status === 'computing'")
-    reload(demo_page)
+    with page.expect_request(lambda request: "/api/ssao/reference?" in request.url):
+        pass  # the poll's next question, after its pause
+    page.wait_for_function("() => true")  # lets Playwright run the route's handler
+    assert len(held) == 1
+    with page.expect_event("requestfailed", lambda request: "/api/ssao/reference?" in request.url) as failed:
+        reload(demo_page)
+    assert "ABORTED" in (failed.value.failure or "").upper()
     released["done"] = True
+    try:
+        held[0].fulfill(status=200, body=json.dumps(done), content_type="application/json")  # the answer, too late
+    except Exception:  # noqa: BLE001 - Playwright may refuse to answer an aborted request: either way it is lost
+        pass
     page.wait_for_function("() => window.demo.info().reference.status === 'done'")
-    # The old poll asks once more after its 400 ms pause: that answer, then a frame after it.
-    deadline = time.monotonic() + 30
-    while released["answered"] < 2:
-        assert time.monotonic() < deadline, "the old poll never asked again"
-        page.wait_for_timeout(20)  # lets Playwright dispatch the route's next request
     page.evaluate("() => window.demo.set({})")
     assert demo_page.gl_error() == 0
     assert not demo_page.problems  # demo.js logs a frame's GL error

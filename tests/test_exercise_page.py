@@ -24,7 +24,7 @@ def snapshot(page) -> np.ndarray:
 
 
 def wait_ready(page) -> None:
-    page.wait_for_function("window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
+    page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
     page.evaluate("window.demo.ready.then(() => true)")
     page.locator(".cm-content").wait_for()
 
@@ -47,7 +47,7 @@ def test_the_exercise_page_draws_the_students_shader_live(demo_page, server_url)
     exercise = load_exercises()[EXERCISE]
     page = demo_page.page
     page.goto(f"{server_url}/demos/{exercise.lesson}?{SIZE}")
-    page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
     page.evaluate("window.demo.ready.then(() => true)")
     lesson_image = snapshot(page)
 
@@ -107,7 +107,7 @@ def test_submitting_shows_the_queue_then_the_score_and_the_images(demo_page, tmp
             document.getElementById("exercise-submit-status").textContent)).observe(
             document.getElementById("exercise-submit-status"), { childList: true, characterData: true, subtree: true })""")
         page.locator("#exercise-submit").click()
-        page.wait_for_function("document.querySelectorAll('#exercise-result figure').length > 0", timeout=60_000)
+        page.wait_for_function("() => document.querySelectorAll('#exercise-result figure').length > 0", timeout=60_000)
         final = page.locator("#exercise-submit-status").inner_text()
         assert final.startswith("Nota:") and "suspenso" in final, final  # the starter fails
         assert any("Recibido" in status or "Corrigiendo" in status for status in statuses), statuses
@@ -119,7 +119,7 @@ def test_submitting_shows_the_queue_then_the_score_and_the_images(demo_page, tmp
         width, height = exercise.hidden.size
         assert figures.last.locator("img").first.get_attribute("width") == str(width)
         assert figures.last.locator("img").first.get_attribute("height") == str(height)
-        page.wait_for_function("[...document.querySelectorAll('#exercise-result img')].every((i) => i.complete && i.naturalWidth > 0)")
+        page.wait_for_function("() => [...document.querySelectorAll('#exercise-result img')].every((i) => i.complete && i.naturalWidth > 0)")
         assert_no_blocking(axe_violations(page))
         page.evaluate("() => localStorage.clear()")
 

@@ -16,7 +16,8 @@ import pytest
 from server.exercises import declared_uniforms, load_exercises
 from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
 from server.static import WEB_DIR
-from tests.oracle import matrix, shadow_matrix
+from tests.oracle.projective_shadows import shadow_matrix
+from tests.oracle.rays import matrix
 from tests.test_exercise_mutants import STUDENT_UNIFORMS
 
 EXERCISES = load_exercises()

@@ -57,6 +57,8 @@ BROKEN = {
     "unknown lesson": (replace_in("exercise.toml", 'lesson = "transparency"', 'lesson = "raytracing"'), "lesson", "built lessons"),
     "shader outside shaders/": (replace_in("exercise.toml", '"shaders/phong.frag"', '"js/page.js"'), "shader", "lesson shader"),
     "missing shader": (replace_in("exercise.toml", '"shaders/phong.frag"', '"shaders/nothing.frag"'), "shader", "not in web/shaders/"),
+    "another lesson's shader": (replace_in("exercise.toml", '"shaders/phong.frag"', '"shaders/ssao.frag"'), "shader",
+                                "which the lesson «transparency» does not use"),
     "solution misnamed": (replace_in("exercise.toml", 'solution = "solution.frag"', 'solution = "starter.frag"'), "solution", "solution.frag"),
     "missing starter": (lambda folder: (folder / "starter.frag").unlink(), "starter", "not in"),
     "pass mark": (replace_in("exercise.toml", "pass_mark = 80", "pass_mark = 150"), "pass_mark", "from 1 to 99"),

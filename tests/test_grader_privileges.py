@@ -1,5 +1,5 @@
 """The grader's browser runs without root and cannot read the solutions: every process
-of a grader's Chromium (tools/browser.py, launched unprivileged) has uids and gids other
+of a grader's Chromium (server/browser.py, launched unprivileged) has uids and gids other
 than 0, and that user cannot open a solution file (server/exercises.py makes them private)."""
 
 from __future__ import annotations

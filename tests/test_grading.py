@@ -22,8 +22,8 @@ from server.grading.grade import (
     config_score,
     grade,
     listed_reference,
-    reference_image,
     reference_path,
+    solution_image,
 )
 from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
 from server.png import decode_png
@@ -183,7 +183,7 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
     renderer = TimedRenderer(student=100.0, solution=solution_now, calibrated=0.1)
     black = grading.encode_png(np.zeros((FIRST.size[1], FIRST.size[0], 4), np.uint8))
-    monkeypatch.setattr(grading, "reference_image", lambda renderer, exercise, config, size: (black, None))
+    monkeypatch.setattr(grading, "solution_image", lambda renderer, exercise, config, size: (black, None))
     if outcome == "overloaded":
         with pytest.raises(Overloaded):
             grade(renderer, FIRST, "// the student's", SEED)
@@ -191,6 +191,25 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
         result = grade(renderer, FIRST, "// the student's", SEED)
         assert (result.status, result.score) == ("timeout", 0)
     assert renderer.calibrations == 1
+
+
+def test_grade_reports_its_progress_after_each_configuration(tmp_path, monkeypatch):
+    """What the queue shows the student while a submission is graded: the fraction of the
+    configurations rendered, rising after each of them, the hidden one last, up to 1."""
+    monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
+    renderer = TimedRenderer(student=0.01, solution=0.01, calibrated=0.01)
+
+    def black(renderer, exercise, config, size):
+        width, height = size
+        return grading.encode_png(np.zeros((height, width, 4), np.uint8)), None
+
+    monkeypatch.setattr(grading, "solution_image", black)
+    reported = []
+    result = grade(renderer, FIRST, "// the student's", SEED, progress=reported.append)
+    steps = len(FIRST.configs) + 1  # the hidden configuration last
+    assert (result.status, result.score, len(result.configs)) == ("graded", 100, steps)
+    assert reported == pytest.approx([done / steps for done in range(1, steps + 1)])
+    assert reported[-1] == 1
 
 
 def test_source_over_64_kb_is_refused_unrendered():
@@ -267,7 +286,7 @@ def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, t
     assert reference_path(FIRST, key).read_bytes() == png
     assert reference_path(FIRST, key).is_relative_to(tmp_path / "exercise-references" / FIRST.id)
     hidden = FIRST.hidden_config(SEED)
-    hidden_png, seconds = reference_image(renderer, FIRST, hidden, FIRST.hidden.size)
+    hidden_png, seconds = solution_image(renderer, FIRST, hidden, FIRST.hidden.size)
     assert seconds is not None  # rendered now, not taken from a cache
     assert decode_png(hidden_png).shape == (FIRST.hidden.size[1], FIRST.hidden.size[0], 4)
     assert [path.name for path in reference_path(FIRST, key).parent.iterdir()] == [f"{key}.png"]  # not on disk
@@ -279,7 +298,7 @@ def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, t
             raise AssertionError("rendered again")
 
     assert listed_reference(NoBrowser(), FIRST, 1) == png
-    assert reference_image(NoBrowser(), FIRST, hidden, FIRST.hidden.size) == (hidden_png, None)
+    assert solution_image(NoBrowser(), FIRST, hidden, FIRST.hidden.size) == (hidden_png, None)
     image = decode_png(png)
     assert image.shape == (FIRST.size[1], FIRST.size[0], 4) and len(np.unique(image.reshape(-1, 4), axis=0)) > 16
 

@@ -26,7 +26,7 @@ from server.grading.grade import MAX_SOURCE_BYTES, GradeResult, Overloaded
 from server.grading.queue import QUEUE_VARIABLE, GradingQueue
 from server.submissions import CLIENT_COOKIE
 from server.png import decode_png
-from server.reference_jobs import DATA_VARIABLE
+from server.storage import DATA_VARIABLE
 from tests.test_grading import ENDLESS
 from tools.live_server import grader_process, server_process
 
@@ -174,7 +174,7 @@ def test_an_overloaded_machine_defers_the_submission_without_spending_an_attempt
     outcomes = [Overloaded("the solution took 1.0 s against a limit of 3.0 s"),
                 GradeResult(status="graded", score=100, passed=True, log=None, configs=[])]
 
-    def fake_grade(renderer, exercise, source, seed):
+    def fake_grade(renderer, exercise, source, seed, progress):
         outcome = outcomes.pop(0)
         if isinstance(outcome, Exception):
             raise outcome
@@ -193,6 +193,42 @@ def test_an_overloaded_machine_defers_the_submission_without_spending_an_attempt
     assert (queue.attempts(submission), queue.deferrals(submission)) == (1, 1)
     answer = queue.status(submission)
     assert answer["status"] == "done" and answer["result"]["score"] == 100
+
+
+class _LeaseWatchingRenderer(_QuietRenderer):
+    """At each render, notes what a status finds, then drops the lease: only a renewal brings it back."""
+
+    def __init__(self, queue: GradingQueue, submission: str):
+        self.queue = queue
+        self.submission = submission
+        self.seen: list[dict] = []
+
+    def render(self, *args, **kwargs) -> None:
+        self.seen.append(self.queue.status(self.submission))
+        self.queue.storage.delete_data(f"lease:{self.submission}")
+
+
+def test_the_lease_is_renewed_at_every_render_and_carries_the_progress_grade_reports(tmp_path, monkeypatch):
+    """Every render, the solution's too, renews the grader's lease before and after it (so a
+    long grading keeps it while its grader lives), and the status shows the fraction that
+    grade() last reported."""
+    queue = GradingQueue(EXERCISES, data=tmp_path, url="")
+    submission = queue.submit(EXERCISE, "// the student's")["id"]
+    renderer = queue._local.renderer = _LeaseWatchingRenderer(queue, submission)
+
+    def fake_grade(renderer, exercise, source, seed, progress):
+        renderer.render(exercise, exercise.solution_source(), {})  # a reference
+        for done in (0.5, 1.0):
+            renderer.render(exercise, source, {})
+            assert queue.status(submission)["status"] == "grading"  # renewed after the render
+            progress(done)
+        return GradeResult(status="graded", score=100, passed=True, log=None, configs=[])
+
+    monkeypatch.setattr(grading_queue, "grade", fake_grade)
+    queue._grade_submission(submission, EXERCISE.id, "// the student's")
+    grading = {"id": submission, "status": "grading"}
+    assert renderer.seen == [{**grading, "progress": 0.0}, {**grading, "progress": 0.0}, {**grading, "progress": 0.5}]
+    assert queue.status(submission)["status"] == "done"
 
 
 def submit(url: str, source: str) -> dict:

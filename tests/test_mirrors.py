@@ -1,6 +1,6 @@
 """The mirrors lesson against the lecture's math.
 
-The oracle (tests/oracle.py, «Mirrors») takes the mirror's plane and R from
+The oracle (tests/oracle/mirrors.py) takes the mirror's plane and R from
 demo.info(), casts the reflected camera's rays (V · R: each pixel's ray bounced
 off the plane) against the real objects, clipped at the plane, lights them with
 the real light from the reflected eye (the same as R-transformed objects lit by
@@ -29,19 +29,10 @@ import re
 
 import numpy as np
 
-from tests.oracle import (
-    Draw,
-    crop,
-    matrix,
-    mirror_render,
-    mirror_view,
-    nearest_hit,
-    over,
-    phong,
-    quantize,
-    reflection_matrix,
-    to_bytes,
-)
+from tests.oracle.mirrors import mirror_render, mirror_view, reflection_matrix
+from tests.oracle.phong import phong
+from tests.oracle.pipeline import Draw, crop, over, quantize, to_bytes
+from tests.oracle.rays import matrix, nearest_hit
 
 SLUG = "mirrors"
 TOLERANCE = 2
@@ -124,7 +115,7 @@ def test_reflection_matrix_info_and_page(demo_page):
     listing = " ".join(page.locator("code.listing").all_text_contents())
     for call in ("gl.stencilOp(gl.KEEP, gl.KEEP, gl.REPLACE)", "gl.stencilFunc(params.stencil === \"on\" ? gl.EQUAL",
                  "gl.frontFace(gl.CW)", "gl.disable(gl.STENCIL_TEST)", "gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA)",
-                 "vec3.transformMat4(vec3.create(), LIGHT.position, R)", "gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer)", "gl.frontFace(gl.CCW)"):
+                 "vec3.transformMat4(vec3.create(), LIGHT.position, R)", "withTarget(gl, target, frame, () => {", "gl.frontFace(gl.CCW)"):
         assert call in listing, call
     assert page.locator("#pipeline-diagram .stage.wrong").count() == 0
     demo_page.set(stencil="off")

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
-from tests.oracle import crop, mirror_render, mirror_view
+from tests.oracle.mirrors import mirror_render, mirror_view
+from tests.oracle.pipeline import crop
 from tests.test_mirrors import BLENDED_TOLERANCE, TOLERANCE, error, texture_ok
 
 SLUG = "mirrors"

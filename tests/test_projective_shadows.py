@@ -1,10 +1,10 @@
 """The projective-shadows lesson against the lecture's math.
 
 The shadow matrix is checked against formula (2) in numpy; the images against
-tests/oracle.py, which projects every caster onto the floor's plane from the light
-(the exact shadow ray from each plane point to the light, against the casters) and
-runs the lesson's draw sequence through the modelled pipeline. Only pixels away
-from edges are compared: ±2/255 where the model is exact.
+tests/oracle/projective_shadows.py, which projects every caster onto the floor's
+plane from the light (the exact shadow ray from each plane point to the light,
+against the casters) and runs the lesson's draw sequence through the modelled
+pipeline. Only pixels away from edges are compared: ±2/255 where the model is exact.
 """
 
 from __future__ import annotations
@@ -15,23 +15,17 @@ import re
 import numpy as np
 import pytest
 
-from tests.oracle import (
-    Scene,
+from tests.oracle.phong import phong
+from tests.oracle.pipeline import Scene, over, quantize, to_bytes
+from tests.oracle.projective_shadows import (
     add_projective_shadows,
     casters,
-    hit_infinite_plane,
-    matrix,
-    nearest_hit,
-    over,
-    phong,
     project_onto_plane,
     projective_draws,
     projective_shadow_layers,
-    quantize,
-    segment_crossings,
     shadow_matrix,
-    to_bytes,
 )
+from tests.oracle.rays import hit_infinite_plane, matrix, nearest_hit, segment_crossings
 
 SLUG = "projective-shadows"
 TOLERANCE = 2

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
-from tests.oracle import Scene, add_projective_shadows, crop, projective_draws, to_bytes
+from tests.oracle.pipeline import Scene, crop, to_bytes
+from tests.oracle.projective_shadows import add_projective_shadows, projective_draws
 
 SLUG = "projective-shadows"
 TOLERANCE = 2

@@ -1,6 +1,7 @@
 """The shadow-mapping lesson against the lecture's geometry, pixel by pixel.
 
-Two oracles from tests/oracle.py, neither of which reads the GPU's shadow map:
+Two oracles from tests/oracle/shadow_mapping.py, neither of which reads the GPU's
+shadow map:
 
 - the exact one: for the surface point every pixel sees, a segment to the light
   (`segment_crossings` against the boxes, the planes and the sphere) decides lit or
@@ -30,9 +31,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.oracle import (
+from tests.oracle.rays import matrix
+from tests.oracle.shadow_mapping import (
     exact_light_visibility,
-    matrix,
     shadow_coordinates,
     shadow_depth_bias,
     shadow_map,
@@ -199,18 +200,18 @@ def test_the_light_is_a_camera_fitted_to_the_scene(demo_page):
         assert np.allclose(matrix(light["view"]), view, atol=1e-5)
         assert np.allclose(matrix(light["projection"]), projection, atol=1e-5)
         assert np.allclose(matrix(info["biasMatrix"]), bias)
-        assert np.allclose(matrix(light["shadowMatrix"]), bias @ projection @ view, atol=1e-5)
+        assert np.allclose(matrix(light["shadowMapMatrix"]), bias @ projection @ view, atol=1e-5)
         assert (light["near"], light["far"]) == pytest.approx((near, far))
         # Every corner of every object lies inside the light's frustum: the map holds the scene.
         corners = np.array([[x, y, z, 1] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
         for obj in info["objects"]:
-            s = corners @ (matrix(light["shadowMatrix"]) @ matrix(obj["model"])).T
+            s = corners @ (matrix(light["shadowMapMatrix"]) @ matrix(obj["model"])).T
             assert ((s[:, :3] / s[:, 3:] > 0) & (s[:, :3] / s[:, 3:] < 1)).all(), obj["name"]
     assert info["mapSize"] == 1024
     # The page shows the code that runs: both passes, and the shadow lookup.
     listings = "\n".join(demo_page.page.locator("code.listing").all_text_contents())
-    for line in ("gl.cullFace(gl.FRONT);", "gl.drawBuffers([gl.NONE]);", "gl.TEXTURE_COMPARE_MODE, gl.COMPARE_REF_TO_TEXTURE",
-                 "gl.bindFramebuffer(gl.FRAMEBUFFER, frame.target);", "textureProj(shadowMap,", "uniform highp sampler2DShadow shadowMap;"):
+    for line in ("gl.cullFace(gl.FRONT);", 'depth: { format: "DEPTH_COMPONENT24", compare: "LEQUAL" }',
+                 "withTarget(gl, state.shadow, frame, () => {", "textureProj(shadowMap,", "uniform highp sampler2DShadow shadowMap;"):
         assert line in listings, line
     assert demo_page.page.locator("#pipeline-diagram .stage.wrong").count() == 0
 

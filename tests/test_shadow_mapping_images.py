@@ -7,7 +7,10 @@ import numpy as np
 import pytest
 
 from tests.expected_images import EXPECTED_DIR, check_expected, compare, read_png
-from tests.oracle import Scene, exact_light_visibility, matrix, phong, quantize, shadow_map, shadow_map_grey, to_bytes
+from tests.oracle.phong import phong
+from tests.oracle.pipeline import Scene, quantize, to_bytes
+from tests.oracle.rays import matrix
+from tests.oracle.shadow_mapping import exact_light_visibility, shadow_map, shadow_map_grey
 from tests.test_shadow_mapping import MISTAKES, MODEL_FLIPS, TOLERANCE, Judged, flat_neighbourhood
 
 # Correct states: the defaults, the other light, and the two views of the map.

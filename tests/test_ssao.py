@@ -1,6 +1,6 @@
 """The SSAO lesson against the lecture's math and against the ray-traced reference.
 
-The oracle (tests/oracle.py, «SSAO») builds pass 1 exactly, by casting each pixel's
+The oracle (tests/oracle/ssao.py) builds pass 1 exactly, by casting each pixel's
 ray against the scene of demo.info() (eye-space normal and depth per pixel), then
 runs the lesson's passes in numpy: the lecture's term max(0, n·v)/(1 + d) over the
 page's own kernel and rotation texture (pass 2), the 4×4 box or bilateral blur
@@ -20,7 +20,9 @@ import pytest
 
 from server import ambient_occlusion as reference
 from server.png import decode_png
-from tests.oracle import matrix, quantize, ssao_blur, ssao_gbuffer, ssao_lit, ssao_occlusion, ssao_views, to_gl_rows
+from tests.oracle.pipeline import quantize
+from tests.oracle.rays import matrix
+from tests.oracle.ssao import ssao_blur, ssao_gbuffer, ssao_lit, ssao_occlusion, ssao_views, to_gl_rows
 
 SLUG = "ssao"
 SIZE = {"width": 200, "height": 150}
@@ -213,8 +215,8 @@ def test_ssao_follows_the_ray_traced_reference(demo_page):
     demo_page.open(SLUG, {"view": "ao-blurred"}, **REFERENCE_SIZE)
     info = demo_page.info()
     view = info["views"][0]
-    truth = reference.reference_image(reference.load_scene(), view["view"], view["projection"],
-                                      *REFERENCE_SIZE.values(), 0.5)
+    truth = reference.ray_traced_image(reference.load_scene(), view["view"], view["projection"],
+                                       *REFERENCE_SIZE.values(), 0.5)
     # Where both see a surface (the view paints the background where its half-size
     # depth buffer, read NEAREST, has none).
     mask = to_gl_rows(truth[..., 3] > 0) & (ssao_views(info, demo_page.params()).depth > 0)
@@ -225,7 +227,7 @@ def test_ssao_follows_the_ray_traced_reference(demo_page):
     # The page's own error view: it fetches the same reference from the server (queued,
     # computed, cached) and prints the same numbers.
     demo_page.set(view="error")
-    demo_page.page.wait_for_function("window.demo.info().reference.status === 'done'", timeout=60_000)
+    demo_page.page.wait_for_function("() => window.demo.info().reference.status === 'done'", timeout=60_000)
     demo_page.set(view="error")
     shown = demo_page.info()["reference"]
     assert shown["size"] == list(REFERENCE_SIZE.values())

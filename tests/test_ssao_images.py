@@ -9,7 +9,8 @@ import pytest
 
 from server import ambient_occlusion as reference
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
-from tests.oracle import quantize, ssao_lit, ssao_views, to_gl_rows
+from tests.oracle.pipeline import quantize
+from tests.oracle.ssao import ssao_lit, ssao_views, to_gl_rows
 from tests.test_ssao import MEAN_TOLERANCE, TOLERANCE, assert_matches, interior
 
 SLUG = "ssao"
@@ -56,8 +57,8 @@ def expected_view(info: dict, params: dict, index: int) -> tuple[np.ndarray, np.
         near, far = 0.5 * params["distance"], 1.5 * params["distance"]
         return grey(np.clip((views.depth - near) / (far - near), 0, 1)), surface
     camera = info["views"][index]
-    truth = reference.reference_image(reference.load_scene(), camera["view"], camera["projection"],
-                                      *info["canvas"], params["radius"])
+    truth = reference.ray_traced_image(reference.load_scene(), camera["view"], camera["projection"],
+                                       *info["canvas"], params["radius"])
     seen = to_gl_rows(truth[..., 3] > 0)
     gt = to_gl_rows(truth[..., 0] / 255)
     if view == "ground-truth":
@@ -70,7 +71,7 @@ def test_matches_expected_image(demo_page, request, name):
     # compare=1 splits the canvas: wider, so each view keeps 120×120 pixels.
     demo_page.open(SLUG, GOLDEN[name], **(COMPARE_SIZE if GOLDEN[name].get("compare") else SIZE))
     if name in ("ssao-ground-truth", "ssao-error"):
-        demo_page.page.wait_for_function("window.demo.info().reference.status === 'done'", timeout=60_000)
+        demo_page.page.wait_for_function("() => window.demo.info().reference.status === 'done'", timeout=60_000)
     check_expected(request.config, name, demo_page.snapshot(), demo_page.context["renderer"])
     # A wrong expected image is caught too: it must obey the oracle, view by view.
     recorded = to_gl_rows(read_png(EXPECTED_DIR / f"{name}.png")[..., :3].astype(np.int64))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import time
 from concurrent.futures import Executor, Future
 
@@ -11,6 +12,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 import server.reference_jobs as reference_jobs
+import server.storage as storage
 from server.ambient_occlusion import DEFAULT_CAMERA, RAYS, load_scene, orbit_camera, primary_hits
 from server.app import create_app
 from server.png import decode_png
@@ -32,7 +34,7 @@ GOOD = {"view": numbers(VIEW), "projection": numbers(PROJECTION), "width": WIDTH
 @pytest.fixture
 def client(tmp_path, monkeypatch):
     """A fresh app (its own worker) and an empty cache: no test depends on an old entry."""
-    monkeypatch.setenv(reference_jobs.DATA_VARIABLE, str(tmp_path))
+    monkeypatch.setenv(storage.DATA_VARIABLE, str(tmp_path))
     with TestClient(create_app(), raise_server_exceptions=False) as test_client:
         yield test_client
 
@@ -56,29 +58,89 @@ def wait_until_done(client: TestClient, params: dict) -> dict:
     [
         ({"view": None}, "view"),
         ({"projection": None}, "projection"),
+        ({"view": ""}, "view"),
         ({"view": numbers(VIEW[:15])}, "view"),
+        ({"view": numbers(VIEW) + ","}, "view"),
         ({"projection": numbers(PROJECTION) + ",1"}, "projection"),
         ({"view": numbers(VIEW).replace("1.0", "nan", 1)}, "view"),
         ({"view": "a" + numbers(VIEW)[1:]}, "view"),
+        ({"view": numbers(VIEW).replace(",", ", ")}, "view"),
         ({"projection": numbers(PROJECTION[:15]) + ",inf"}, "projection"),
+        ({"projection": numbers(PROJECTION[:15]) + ",1e999"}, "projection"),  # matches the pattern, infinite as a float
         ({"width": 0}, "width"),
         ({"width": 5000}, "width"),
+        ({"width": "sixty"}, "width"),
+        ({"width": "inf"}, "width"),
         ({"height": 15}, "height"),
         ({"height": "12.5"}, "height"),
         ({"width": None}, "width"),
+        ({"height": None}, "height"),
         ({"radius": 9}, "radius"),
         ({"radius": 0.01}, "radius"),
         ({"radius": "NaN"}, "radius"),
+        ({"radius": "inf"}, "radius"),
+        ({"radius": "-inf"}, "radius"),
+        ({"radius": "half"}, "radius"),
         ({"radius": None}, "radius"),
         ({"view": numbers([0] * 16)}, "view"),
         ({"projection": numbers([1, 0, 0, 0] * 4)}, "projection"),
+        ({"view": numbers([1e300] * 16)}, "view"),
     ],
 )
 def test_bad_parameters_are_422_naming_the_parameter(client, change, parameter):
+    """One sentence that names the parameter and says what it must be: the page shows it."""
     params = {name: value for name, value in {**GOOD, **change}.items() if value is not None}
     response = client.get("/api/ssao/reference", params=params)
     assert response.status_code == 422
-    assert response.json()["detail"].startswith(f"{parameter} "), response.json()
+    detail = response.json()["detail"]
+    assert isinstance(detail, str) and detail.startswith(f"{parameter} "), response.json()
+    said = detail.removeprefix(f"{parameter} ")
+    assert said.startswith(("is required: ", "must be ")) or said == "is not an invertible matrix", detail
+
+
+def test_every_bad_parameter_is_named_at_once(client):
+    params = {**GOOD, "width": 0, "radius": "NaN"}
+    del params["view"]
+    detail = client.get("/api/ssao/reference", params=params).json()["detail"]
+    assert detail.split("; ") == [
+        "view is required: 16 comma-separated finite numbers, column-major as gl-matrix stores them",
+        "width must be an integer from 16 to 512, in pixels",
+        "radius must be a number from 0.05 to 2.0",
+    ]
+
+
+def test_the_openapi_page_documents_each_parameter_with_its_type_and_bounds(client):
+    operation = client.get("/api/openapi.json").json()["paths"]["/api/ssao/reference"]["get"]
+    parameters = {parameter["name"]: parameter for parameter in operation["parameters"]}
+    assert set(parameters) == {"view", "projection", "width", "height", "radius"}
+    assert all(parameter["in"] == "query" and parameter["required"] for parameter in parameters.values())
+    assert all(parameter["description"] for parameter in parameters.values())
+    for name, camera in (("view", VIEW), ("projection", PROJECTION)):
+        schema = parameters[name]["schema"]
+        assert schema["type"] == "string"
+        assert re.fullmatch(schema["pattern"], numbers(camera))
+        assert not re.fullmatch(schema["pattern"], numbers(camera[:15]))
+        assert not re.fullmatch(schema["pattern"], numbers(camera) + ",1")
+    for name in ("width", "height"):
+        schema = parameters[name]["schema"]
+        assert (schema["type"], schema["minimum"], schema["maximum"]) == ("integer", 16, 512)
+    schema = parameters["radius"]["schema"]
+    assert (schema["type"], schema["minimum"], schema["maximum"]) == ("number", 0.05, 2.0)
+
+
+def as_the_page_prints(values) -> str:
+    """web/js/lessons/ssao.js's numbers(): each rounded to 6 decimals, as JavaScript prints a Number."""
+    printed = (f"{round(value, 6):.6f}".rstrip("0").rstrip(".") for value in values)
+    return ",".join("0" if text == "-0" else text for text in printed)
+
+
+def test_the_pages_format_is_accepted(client):
+    """The URL the page builds: its integers printed without a point."""
+    page = {"view": as_the_page_prints(VIEW), "projection": as_the_page_prints(PROJECTION),
+            "width": "16", "height": "16", "radius": "0.5"}
+    assert ",0," in page["view"] and page["view"].endswith(",1")
+    response = client.get("/api/ssao/reference", params=page)
+    assert response.status_code in (200, 202), response.json()
 
 
 @pytest.mark.parametrize(
@@ -169,7 +231,7 @@ def with_radius(radius: float) -> dict:
 
 
 def test_at_most_eight_references_pending_then_503_with_retry_after(tmp_path, monkeypatch):
-    monkeypatch.setenv(reference_jobs.DATA_VARIABLE, str(tmp_path))
+    monkeypatch.setenv(storage.DATA_VARIABLE, str(tmp_path))
     worker = HeldWorker()
     monkeypatch.setattr(reference_jobs, "start_worker", lambda: worker)
     # One reference already in the cache, computed here for real.

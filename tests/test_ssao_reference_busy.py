@@ -25,7 +25,7 @@ def test_a_busy_server_is_shown_then_asked_again(demo_page):
 
     page.route(lambda url: urlparse(url).path == "/api/ssao/reference", answer)
     demo_page.open(SLUG, {"view": "ground-truth"}, width=96, height=72, fresh=True)
-    page.wait_for_function("window.demo.info().reference?.status === 'busy'", timeout=30_000)
+    page.wait_for_function("() => window.demo.info().reference?.status === 'busy'", timeout=30_000)
     reference = demo_page.info()["reference"]
     assert reference["retryAfter"] == 1 and reference["detail"] == ""
     status = page.locator("#demo-status")
@@ -37,6 +37,6 @@ def test_a_busy_server_is_shown_then_asked_again(demo_page):
         page.wait_for_timeout(100)  # the route handler runs while Playwright waits
     assert demo_page.info()["reference"]["status"] == "busy"
     busy["on"] = False
-    page.wait_for_function("window.demo.info().reference.status === 'done'", timeout=120_000)
+    page.wait_for_function("() => window.demo.info().reference.status === 'done'", timeout=120_000)
     # Chromium logs every 4xx/5xx a page fetches; these were the test's own.
     demo_page.problems[:] = [problem for problem in demo_page.problems if "status of 503" not in problem]

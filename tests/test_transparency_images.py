@@ -7,7 +7,8 @@ import pytest
 import numpy as np
 
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
-from tests.oracle import Scene, crop, to_bytes, transparency_draws
+from tests.oracle.pipeline import Scene, crop, to_bytes
+from tests.oracle.transparency import transparency_draws
 
 # Correct states worth keeping an eye on: defaults, the side-by-side view, another angle.
 GOLDEN = {

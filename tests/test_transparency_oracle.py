@@ -1,8 +1,9 @@
 """The transparency lesson against the lecture's math, pixel by pixel.
 
-Every check compares the demo's snapshot with tests/oracle.py, which models the
-lecture's pipeline in numpy; only pixels away from edges are compared (an edge
-pixel depends on rasterization rules, not on the lecture). Tolerance: ±2/255.
+Every check compares the demo's snapshot with tests/oracle/transparency.py, which
+runs Listado 1 through the lecture's pipeline modelled in numpy; only pixels away
+from edges are compared (an edge pixel depends on rasterization rules, not on the
+lecture). Tolerance: ±2/255.
 """
 
 from __future__ import annotations
@@ -10,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.oracle import LECTURE_ALPHAS, Scene, crop, to_bytes, transparency_draws
+from tests.oracle.pipeline import Scene, crop, to_bytes
+from tests.oracle.transparency import LECTURE_ALPHAS, transparency_draws
 
 TOLERANCE = 2
 CORRECT = {"sort": "back-to-front", "depthWrite": "off", "order": "opaque-first", "blend": "over"}

@@ -1,16 +1,16 @@
-"""Benchmark: median milliseconds per frame of every built demo, at its defaults and
-its major variants, next to one plain pass of the same scene (every object drawn
-once, opaque, no effect), at 512×512 and 1024×1024 in headless Chromium; how the
-cost of a lesson grows with one parameter (shadow mapping: the map's size and the
-PCF kernel; mirrors: the texture's size; SSAO: the samples), at 512×512, and with
-the canvas's size (SSAO); and the time of the SSAO lesson's ray-traced reference.
+"""Benchmark: median milliseconds per frame of every lesson, at its defaults and the
+variants its manifest lists ([bench] in web/js/lessons/<slug>.toml), next to one
+plain pass of the same scene (every object drawn once, opaque, no effect), at
+512×512 and 1024×1024 in headless Chromium; how the cost grows with the
+parameters its manifest sweeps, at 512×512, and with the canvas's size (its
+`sizes`); and the time of the SSAO lesson's ray-traced reference.
 
-    bash scripts/bench.sh [--frames N]
+    bash scripts/bench.sh [--frames N] [--lessons SLUG …] [--sizes PX …] [--out DIR]
 
 Writes bench/results.json, bench/results.md and one plot per sweep
 (bench/<demo>-<parameter>.png), and puts the tables in README.md (between its
-bench:start and bench:end markers). Each frame is timed in the page
-(demo.timeFrames) with a 1×1 readPixels after it, so the GPU work is included.
+bench:start and bench:end markers) after a whole run. Each frame is timed in the
+page (demo.timeFrames) with a 1×1 readPixels after it, so the GPU work is included.
 """
 
 from __future__ import annotations
@@ -30,75 +30,25 @@ matplotlib.use("Agg")  # no screen: draw straight to PNG
 import matplotlib.pyplot as plt  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
-from server.catalog import DEMOS  # noqa: E402
-from tools.browser import launch  # noqa: E402
-from tools.live_server import live_server  # noqa: E402
+from server.browser import launch  # noqa: E402
+from server.catalog import DEMOS, DEMOS_BY_SLUG  # noqa: E402
+from server.local_site import live_server  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "bench"
 README = ROOT / "README.md"
 SIZES = (512, 1024)
 
-# The variants worth timing per lesson (their defaults are always timed).
-VARIANTS: dict[str, dict[str, dict[str, str]]] = {
-    "transparency": {
-        "faces=none": {"faces": "none"},
-        "faces=cull-back": {"faces": "cull-back"},
-        "view=compare-faces": {"view": "compare-faces"},
-        "depthWrite=on": {"depthWrite": "on"},
-        "buffer=depth": {"buffer": "depth"},
-    },
-    "projective-shadows": {
-        "stencil=off": {"stencil": "off"},
-        "doubleBlend=on": {"doubleBlend": "on"},
-        "shadowAlpha=1": {"shadowAlpha": "1"},
-        "buffer=stencil": {"buffer": "stencil"},
-    },
-    "shadow-mapping": {
-        "pcf=1": {"pcf": "1"},
-        "pcf=7": {"pcf": "7"},
-        "filter=linear": {"filter": "linear"},
-        "light=directional": {"light": "directional"},
-        "mapSize=4096": {"mapSize": "4096"},
-        "view=shadow-map": {"view": "shadow-map"},
-        "inset=off": {"inset": "off"},
-    },
-    "mirrors": {
-        "method=texture": {"method": "texture"},
-        "method=stencil": {"method": "stencil"},
-        "mirror=floor": {"mirror": "floor"},
-        "mirror=wall": {"mirror": "wall"},
-        "compare=1": {"compare": "1"},
-        "stencil=off": {"stencil": "off"},
-        "buffer=stencil": {"buffer": "stencil"},
-        "view=mirror-texture": {"view": "mirror-texture"},
-    },
-    "ssao": {
-        "blur=box": {"blur": "box"},
-        "blur=off": {"blur": "off"},
-        "noise=off": {"noise": "off"},
-        "samples=64": {"samples": "64"},
-        "compare=1": {"compare": "1"},
-        "view=ao-blurred": {"view": "ao-blurred"},
-    },
-}
-# Budgets from the issues, as a ratio to one plain pass, for the defaults.
-BUDGETS = {"transparency": 1.5, "projective-shadows": 2.0, "shadow-mapping": 2.5, "mirrors": 2.3, "ssao": 4.0}
-# How the cost grows with one parameter, the others at their defaults.
-SWEEPS: dict[str, dict[str, list[str]]] = {
-    "shadow-mapping": {
-        "mapSize": ["256", "512", "1024", "2048", "4096"],
-        "pcf": ["1", "3", "5", "7"],
-    },
-    "mirrors": {"textureSize": ["64", "128", "256", "512", "1024", "2048"]},
-    "ssao": {"samples": ["4", "8", "16", "32", "64"]},
-}
-# How the cost grows with the canvas (square, in pixels a side), at the defaults.
-SIZE_SWEEPS: dict[str, list[int]] = {"ssao": [256, 384, 512, 768, 1024]}
-# Parameters a sweep runs with besides the swept one (mirrors: textureSize only
-# matters to the texture method, and the default method is the stencil one).
-SWEEP_PARAMS: dict[str, dict[str, str]] = {"mirrors": {"method": "texture"}}
 SWEEP_SIZE = 512
+
+
+def query_value(value) -> str:
+    """A manifest's value as the URL spells it (booleans as 1 and 0)."""
+    return ("1" if value else "0") if isinstance(value, bool) else str(value)
+
+
+def variant_name(values: dict) -> str:
+    return "&".join(f"{name}={query_value(value)}" for name, value in values.items())
 
 
 ROUNDS = 6  # the frames of a measurement alternate between the demo and its plain pass
@@ -108,9 +58,9 @@ def measure(page, base: str, slug: str, size: int, params: dict, frames: int) ->
     """Median ms per frame of the demo with `params` and of one plain pass of the same
     scene, timed in alternating rounds on one page so that drift in the machine's
     speed touches both alike."""
-    query = "&".join(f"{name}={value}" for name, value in {**params, "width": size, "height": size}.items())
+    query = variant_name({**params, "width": size, "height": size})
     page.goto(f"{base}/demos/{slug}?{query}")
-    page.wait_for_function("window.demo !== undefined && window.demo.ready !== null")
+    page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
     times = page.evaluate(
         """([rounds, perRound]) => window.demo.ready.then((demo) => {
             const demoTimes = [], plainTimes = [];
@@ -137,44 +87,54 @@ def timed(page, base: str, slug: str, size: int, params: dict, frames: int, **ro
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=30, help="frames timed per measurement (median reported)")
+    parser.add_argument("--lessons", nargs="+", choices=list(DEMOS_BY_SLUG), metavar="SLUG",
+                        help="time only these lessons (default: all)")
+    parser.add_argument("--sizes", nargs="+", type=int, default=list(SIZES), help="canvas sides of the main table")
+    parser.add_argument("--out", type=Path, default=OUT, help="folder of the results (README.md's table: "
+                        "only for a whole run into bench/)")
     args = parser.parse_args()
     rows, sweeps = [], []
-    built = [demo.slug for demo in DEMOS if demo.built]
+    lessons = [DEMOS_BY_SLUG[slug] for slug in args.lessons] if args.lessons else [demo for demo in DEMOS if demo.built]
     with live_server() as base, sync_playwright() as playwright:
         browser = launch(playwright)
         page = browser.new_page()
-        for slug in built:
-            variants = {"defaults": {}, **VARIANTS.get(slug, {})}
-            for size in SIZES:
-                for name, params in variants.items():
-                    rows.append(timed(page, base, slug, size, params, args.frames, variant=name))
-        for slug in (slug for slug in SWEEPS if slug in built):
-            for name, values in SWEEPS[slug].items():
+        # Each lesson's manifest ([bench] in web/js/lessons/<slug>.toml) says what to time.
+        for demo in lessons:
+            variants = {"defaults": {}, **{variant_name(values): values for values in demo.bench.variants}}
+            for size in args.sizes:
+                for name, values in variants.items():
+                    rows.append(timed(page, base, demo.slug, size, values, args.frames, variant=name))
+        for demo in lessons:
+            for name, values in demo.bench.sweeps.items():
                 for value in values:
-                    sweeps.append(timed(page, base, slug, SWEEP_SIZE, {**SWEEP_PARAMS.get(slug, {}), name: value}, args.frames,
-                                        parameter=name, value=value))
-        for slug in (slug for slug in SIZE_SWEEPS if slug in built):
-            for size in SIZE_SWEEPS[slug]:
-                sweeps.append(timed(page, base, slug, size, {}, args.frames, parameter="size", value=str(size)))
+                    params = {**demo.bench.sweep_with, name: value}
+                    sweeps.append(timed(page, base, demo.slug, SWEEP_SIZE, params, args.frames,
+                                        parameter=name, value=query_value(value)))
+            for size in demo.bench.sizes:
+                sweeps.append(timed(page, base, demo.slug, size, {}, args.frames, parameter="size", value=str(size)))
         renderer = page.evaluate(
             "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"
             " return d ? gl.getParameter(d.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }"
         )
         machine = {"browser": browser.version, "renderer": renderer, "cores": os.cpu_count(), "platform": platform.platform()}
         browser.close()
-    reference = time_reference()
-    OUT.mkdir(exist_ok=True)
-    (OUT / "results.json").write_text(
+    reference = time_reference() if any(demo.slug == "ssao" for demo in lessons) else None
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(
         json.dumps({"machine": machine, "frames": args.frames, "results": rows, "sweeps": sweeps,
                     "ssao_reference": reference}, indent=2) + "\n"
     )
-    plots = plot(sweeps)
+    plots = plot(sweeps, out)
     tables = markdown(rows, machine, args.frames), reference_markdown(reference)
-    table = tables[0] + sweep_markdown(sweeps, plots, folder="bench/") + tables[1]
-    (OUT / "results.md").write_text(tables[0] + sweep_markdown(sweeps, plots, folder="") + tables[1])
-    readme = README.read_text()
-    README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2], readme, flags=re.S))
-    print(f"wrote {OUT / 'results.json'}, {OUT / 'results.md'} and the table in {README.name}")
+    (out / "results.md").write_text(tables[0] + sweep_markdown(sweeps, plots, folder="") + tables[1])
+    whole_run = out == OUT and not args.lessons and args.sizes == list(SIZES)
+    if whole_run:
+        table = tables[0] + sweep_markdown(sweeps, plots, folder="bench/") + tables[1]
+        readme = README.read_text()
+        README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2],
+                                 readme, flags=re.S))
+    print(f"wrote {out / 'results.json'}, {out / 'results.md'}" + (f" and the table in {README.name}" if whole_run else ""))
 
 
 def time_reference() -> dict:
@@ -184,14 +144,16 @@ def time_reference() -> dict:
 
     camera = ao.orbit_camera(**ao.DEFAULT_CAMERA, aspect=ao.DEFAULT_SIZE[0] / ao.DEFAULT_SIZE[1])
     start, cpu = time.perf_counter(), time.process_time()
-    ao.reference_image(ao.load_scene(), *camera, *ao.DEFAULT_SIZE, ao.DEFAULT_RADIUS)
+    ao.ray_traced_image(ao.load_scene(), *camera, *ao.DEFAULT_SIZE, ao.DEFAULT_RADIUS)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     print(f"ssao reference {ao.DEFAULT_SIZE[0]}×{ao.DEFAULT_SIZE[1]}: {wall:.2f} s wall, {cpu:.2f} s CPU")
     return {"size": list(ao.DEFAULT_SIZE), "rays": ao.RAYS, "radius": ao.DEFAULT_RADIUS,
             "seconds": round(wall, 2), "cpu_seconds": round(cpu, 2)}
 
 
-def reference_markdown(reference: dict) -> str:
+def reference_markdown(reference: dict | None) -> str:
+    if reference is None:
+        return ""
     width, height = reference["size"]
     return (f"\nThe SSAO lesson's ray-traced reference for its default view ({width}×{height} pixels, "
             f"{reference['rays']} rays each, radius {reference['radius']}): {reference['seconds']:.2f} s "
@@ -206,7 +168,7 @@ def markdown(rows: list[dict], machine: dict, frames: int) -> str:
         "|---|---|---|---|---|---|---|",
     ]
     for row in rows:
-        budget = BUDGETS.get(row["demo"]) if row["variant"] == "defaults" else None
+        budget = DEMOS_BY_SLUG[row["demo"]].bench.budget if row["variant"] == "defaults" else None
         verdict = f"≤ {budget}× {'✓' if row['ratio'] <= budget else '✗'}" if budget else ""
         lines.append(
             f"| {row['demo']} | {row['variant']} | {row['size']}² | {row['ms']:.2f} | {row['plain_ms']:.2f} "
@@ -215,7 +177,7 @@ def markdown(rows: list[dict], machine: dict, frames: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(sweeps: list[dict]) -> list[str]:
+def plot(sweeps: list[dict], out: Path) -> list[str]:
     """One PNG per swept parameter: ms per frame against its value, with the plain pass."""
     written = []
     for demo, parameter in dict.fromkeys((row["demo"], row["parameter"]) for row in sweeps):
@@ -225,7 +187,7 @@ def plot(sweeps: list[dict]) -> list[str]:
         axes.plot(labels, [row["ms"] for row in points], marker="o", label=f"{demo}, {parameter}")
         plain_ms = statistics.median(row["plain_ms"] for row in points)
         axes.axhline(plain_ms, color="grey", linestyle="--", label="one plain pass")
-        budget = BUDGETS.get(demo)
+        budget = DEMOS_BY_SLUG[demo].bench.budget
         if budget:
             axes.axhline(budget * plain_ms, color="#c0392b", linestyle=":", label=f"budget ({budget}×)")
         axes.set_xlabel(parameter)
@@ -235,7 +197,7 @@ def plot(sweeps: list[dict]) -> list[str]:
         axes.legend(fontsize=8)
         figure.tight_layout()
         name = f"{demo}-{parameter}.png"
-        figure.savefig(OUT / name)
+        figure.savefig(out / name)
         plt.close(figure)
         written.append(name)
     return written

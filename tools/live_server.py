@@ -1,14 +1,12 @@
-"""The site served by uvicorn in a background thread, on a free loopback port; or
-`python -m server` in a process of its own, with its graders, exactly as deployed."""
+"""`python -m server` in a process of its own, with its graders, exactly as deployed; and
+`python -m server.grader` beside it. (The site in a thread of this process: server/local_site.py.)"""
 
 from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
-import threading
 import time
 import urllib.request
 import uuid
@@ -16,35 +14,9 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-import uvicorn
-
-from server.app import create_app
 from server.grading.queue import QUEUE_VARIABLE
-from server.reference_jobs import DATA_VARIABLE
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-@contextmanager
-def live_server() -> Iterator[str]:
-    port = free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 15
-    while not server.started:
-        if time.monotonic() > deadline or not thread.is_alive():
-            raise RuntimeError("the test server did not start")
-        time.sleep(0.02)
-    try:
-        yield f"http://127.0.0.1:{port}"
-    finally:
-        server.should_exit = True
-        thread.join(timeout=10)
+from server.local_site import free_port
+from server.storage import DATA_VARIABLE
 
 
 @contextmanager

@@ -14,7 +14,7 @@ import sys
 from server.exercises import ExerciseError, load_exercises
 from server.grading.check import check
 from server.grading.renderer import Renderer
-from tools.live_server import live_server
+from server.local_site import live_server
 
 
 def main() -> None:

@@ -28,6 +28,7 @@ import hashlib
 import json
 import os
 from collections import OrderedDict
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,7 +48,7 @@ from server.exercises import Exercise
 from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Renderer, site_digest
 from server.i18n import both_languages
 from server.png import decode_png, encode_png
-from server.reference_jobs import data_dir, write_atomically
+from server.storage import data_dir, write_atomically
 from server.workers import start_workers
 
 F_EQUAL = 0.0015
@@ -148,14 +149,16 @@ def _message(key: str, **values: object) -> str:
 
 
 def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
-          floor: float = TIME_LIMIT_FLOOR) -> GradeResult:
-    """`seed` draws the hidden configuration (the queue gives the submission's id).
+          floor: float = TIME_LIMIT_FLOOR, progress: Callable[[float], None] | None = None) -> GradeResult:
+    """`seed` draws the hidden configuration (the queue gives the submission's id);
+    `progress` is told the fraction of the configurations rendered, the hidden one
+    included, after each (the queue shows it to the student).
     Raises Overloaded when the student's shader ran out of time only because the machine
     is busy: the canary, the solution rendered again on the new browser, was slow too."""
     if len(source.encode("utf-8")) > MAX_SOURCE_BYTES:
         return _failed("too-large", _message("grading.too-large", limit=MAX_SOURCE_BYTES // 1024))
     images = graded_images(exercise, seed)
-    references = [reference_image(renderer, exercise, image.config, image.size) for image in images]
+    references = [solution_image(renderer, exercise, image.config, image.size) for image in images]
     listed_limit = renderer.time_limit(exercise, floor)
     # Each configuration is compared in another process while the browser draws the next one.
     scored = []
@@ -172,6 +175,8 @@ def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
         if render.image is None:
             return _failed("compile-error", render.log)
         scored.append(_comparer().submit(_scored, image, reference, render.image))
+        if progress is not None:
+            progress(len(scored) / len(images))
     configs = [future.result() for future in scored]
     score = round(min(config.score for config in configs))
     return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
@@ -211,10 +216,10 @@ _hidden_references: OrderedDict[str, bytes] = OrderedDict()
 
 def listed_reference(renderer: Renderer, exercise: Exercise, index: int) -> bytes:
     """The PNG of the solution in the exercise's configuration `index`, cached on disk (REALISMO_DATA)."""
-    return reference_image(renderer, exercise, dict(exercise.configs[index]), exercise.size)[0]
+    return solution_image(renderer, exercise, dict(exercise.configs[index]), exercise.size)[0]
 
 
-def reference_image(renderer: Renderer, exercise: Exercise, config: dict, size: tuple[int, int]) -> tuple[bytes, float | None]:
+def solution_image(renderer: Renderer, exercise: Exercise, config: dict, size: tuple[int, int]) -> tuple[bytes, float | None]:
     """The solution's PNG in `config` at `size`, and the seconds its render took (None when
     it came from a cache). A listed configuration's is kept on disk, another's in memory."""
     key = reference_key(exercise, config, size, renderer.browser_version)

@@ -59,9 +59,9 @@ from huey.constants import EmptyData
 from huey.consumer import Consumer
 
 from server.exercises import Exercise
-from server.grading.grade import GradeResult, Overloaded, grade, graded_images, listed_reference
+from server.grading.grade import GradeResult, Overloaded, grade, listed_reference
 from server.grading.renderer import Render, Renderer
-from server.reference_jobs import data_dir, write_atomically
+from server.storage import data_dir, write_atomically
 
 QUEUE_VARIABLE = "REALISMO_QUEUE"
 QUEUE_NAME = "realismo-grading"
@@ -133,27 +133,19 @@ def _pid_running(pid: int) -> bool:
     return True
 
 
-class _ProgressRenderer:
-    """The worker's renderer as grade() sees it: every render renews the lease, and each render of
-    the student's source counts towards the progress (configurations done / configurations)."""
+class _LeaseRenewingRenderer:
+    """The worker's renderer as grade() sees it: every render, the solution's included, renews
+    the lease, so that it lapses only LEASE_SECONDS after its grader stopped rendering."""
 
-    def __init__(self, renderer: Renderer, source: str, configs: int, report: Callable[[float], None]):
+    def __init__(self, renderer: Renderer, renew: Callable[[], None]):
         self._renderer = renderer
-        self._source = source
-        self._configs = configs
-        self._done = 0
-        self._report = report
+        self._renew = renew
 
-    def render(self, exercise: Exercise, source: str, config: dict, *args: Any, **kwargs: Any) -> Render:
-        self._report(self._progress())
-        result = self._renderer.render(exercise, source, config, *args, **kwargs)
-        if source == self._source:
-            self._done += 1
-        self._report(self._progress())
+    def render(self, *args: Any, **kwargs: Any) -> Render:
+        self._renew()
+        result = self._renderer.render(*args, **kwargs)
+        self._renew()
         return result
-
-    def _progress(self) -> float:
-        return min(self._done / self._configs, 1.0)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._renderer, name)
@@ -168,7 +160,7 @@ class GradingQueue:
         self.exercises = exercises
         self.data = data or data_dir()
         # Other students' sources and the solution's images: nobody's business but the server's
-        # (the grader's browser runs as another user, tools/browser.py).
+        # (the grader's browser runs as another user, server/browser.py).
         self.data.mkdir(parents=True, exist_ok=True)
         self.data.chmod(0o700)
         self.huey = create_huey(self.data, url if url is not None else os.environ.get(QUEUE_VARIABLE))
@@ -394,14 +386,20 @@ class GradingQueue:
                 self._store(submission_id, _failure(f"the grader failed {MAX_ATTEMPTS} times on this submission"), 0.0)
                 return
             exercise = self.exercises[exercise_id]
+            done = 0.0  # what grade() last reported: the lease carries it
 
-            def report(progress: float) -> None:
-                self.storage.put_data(f"lease:{submission_id}", self._lease_value(progress))
+            def renew() -> None:
+                self.storage.put_data(f"lease:{submission_id}", self._lease_value(done))
+
+            def report(fraction: float) -> None:
+                nonlocal done
+                done = fraction
+                renew()
 
             self._renderer().refresh()
-            renderer = _ProgressRenderer(self._renderer(), source, len(graded_images(exercise, submission_id)), report)
+            renderer = _LeaseRenewingRenderer(self._renderer(), renew)
             try:
-                result = grade(renderer, exercise, source, seed=submission_id)
+                result = grade(renderer, exercise, source, seed=submission_id, progress=report)
             except Overloaded as overload:
                 self._defer(submission_id, exercise_id, source, str(overload))
                 return

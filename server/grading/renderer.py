@@ -3,9 +3,9 @@
 The grader keeps one page per lesson open (`/demos/<lesson>`, the same module the
 students see, no second copy), loaded once with the lesson's own files. A submission
 is swapped in, not loaded: its source goes into the page's shader-override map
-(web/js/core/program.js), `demo.reload()` compiles the lesson again with it, and one
-`demo.set()` of every parameter (the schema's defaults, then the configuration and
-the grading size) draws the frame that `demo.snapshot()` reads. The page's state is
+(web/js/core/program.js), `demo.reload()` compiles the lesson again with it, and
+`demo.load()` of the configuration and the grading size (every parameter: the schema's
+defaults, then those) draws the frame that `demo.snapshot()` reads. The page's state is
 reset by that swap: the override map holds this source only, every parameter and the
 canvas size are set, and `reload()` disposes of the previous programs and meshes.
 Every request the page makes goes through `route_request`, which lets through only
@@ -44,9 +44,9 @@ import numpy as np
 from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import Page, Playwright, Route, sync_playwright
 
+from server.browser import launch
 from server.exercises import Exercise
 from server.static import ROOT, WEB_DIR
-from tools.browser import launch
 
 # The student's time (see the module's docstring): a floor for solutions that draw in a
 # tenth of a second, and a factor for those that take longer.
@@ -79,10 +79,10 @@ LOADED = """() => {
 
 # A submission swapped into a loaded page: the override map holds its source alone, the
 # exercise's uniforms are bound (which of the lesson's reach it, and its own), the
-# lesson is initialised again with it (unless the page already runs exactly it), and every
-# parameter is set at once, the schema's defaults first, as a load from the URL would give
-# them. A shader that does not compile or link, or a frame that fails, shows its error; a
-# value the lesson refuses (not the student's doing) throws.
+# lesson is initialised again with it (unless the page already runs exactly it), and
+# demo.load() sets every parameter at once, as a load from the URL would give them. A
+# shader that does not compile or link, or a frame that fails, shows its error; a value
+# the lesson refuses (not the student's doing) throws.
 SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
     const { shaderOverrides } = await import("/static/js/core/program.js");
     const { exerciseUniforms } = await import("/static/js/core/exerciseUniforms.js");
@@ -91,7 +91,6 @@ SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
     const binding = JSON.stringify(uniforms);
     const running = shaderOverrides.size === 1 && shaderOverrides.get(shaderUrl) === source
         && JSON.stringify(exerciseUniforms) === binding;
-    const schema = JSON.parse(document.getElementById("page-data").textContent).demo.params;
     try {
         if (!running || demo.error || !box.hidden) {
             shaderOverrides.clear();
@@ -99,7 +98,7 @@ SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
             Object.assign(exerciseUniforms, JSON.parse(binding));
             await demo.reload();
         }
-        await demo.set({ ...Object.fromEntries(schema.map((param) => [param.name, param.default])), ...values });
+        await demo.load(values);
     } catch (error) {
         if (box.hidden) throw error;
         return { log: box.innerText };
@@ -211,7 +210,7 @@ class _Watchdog:
 
 
 class Renderer:
-    """One warm headless Chromium (Playwright sync API, tools.browser.launch) for one worker
+    """One warm headless Chromium (Playwright sync API, server.browser.launch) for one worker
     thread, with one page per lesson; thread-confined (create it in the thread that uses it)."""
 
     def __init__(self, site_url: str, playwright: Playwright | None = None):

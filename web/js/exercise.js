@@ -5,6 +5,7 @@ import { createGlslEditor } from "/vendor/editor/codemirror.mjs";
 import { runDemo } from "./core/demo.js";
 import { createTranslator } from "./core/i18n.js";
 import { exerciseUniforms } from "./core/exerciseUniforms.js";
+import { poll } from "./core/poll.js";
 import { shaderOverrides } from "./core/program.js";
 import { followStage, stageElements } from "./stage.js";
 
@@ -21,7 +22,7 @@ const initial = localStorage.getItem(storageKey) ?? exercise.starter;
 shaderOverrides.set(shaderUrl, initial);
 Object.assign(exerciseUniforms, exercise.uniforms); // what reaches the student's shader, as in the grader
 
-const lesson = await import(`./lessons/${pageData.slug}.js`);
+const lesson = await import(pageData.module);
 const follow = (params, info) => followStage(pageData, lesson, t, params, info);
 const demo = await runDemo(lesson, pageData, stageElements(), follow, { editable: true });
 
@@ -108,8 +109,7 @@ referenceSection.addEventListener("toggle", () => {
 });
 configSelect.addEventListener("change", showReference);
 document.getElementById("exercise-show-config").addEventListener("click", async () => {
-  const defaults = Object.fromEntries(pageData.demo.params.map((param) => [param.name, param.default]));
-  await demo.set({ ...defaults, ...exercise.configs[configSelect.value], width: gradingWidth, height: gradingHeight });
+  await demo.load({ ...exercise.configs[configSelect.value], width: gradingWidth, height: gradingHeight });
   updateDifference();
 });
 differenceToggle.addEventListener("change", updateDifference);
@@ -178,20 +178,21 @@ submitButton.addEventListener("click", async () => {
 });
 
 async function followSubmission(id) {
-  for (;;) {
-    const response = await fetch(`/api/submissions/${id}`);
-    const body = await response.json().catch(() => ({}));
-    if (!response.ok) throw new Error(body.detail ?? `HTTP ${response.status}`);
-    if (body.status === "done") return showResult(body);
-    submitProgress.hidden = false;
-    if (body.status === "queued") {
-      submitProgress.removeAttribute("value"); // indeterminate while it waits
-      submitStatus.textContent = t("exercise.submit.queued", { position: body.position + 1 });
-    } else {
-      submitProgress.value = body.progress ?? 0;
-      submitStatus.textContent = t("exercise.submit.grading", { percent: Math.round(100 * (body.progress ?? 0)) });
-    }
-    await new Promise((resolve) => setTimeout(resolve, pollDelay(body)));
+  const answer = await poll(`/api/submissions/${id}`, {
+    done: (body) => body.status === "done", delay: pollDelay, onWaiting: showWaiting,
+  });
+  showResult(answer);
+}
+
+// Queued (how many are ahead) or grading (how far it has got).
+function showWaiting(body) {
+  submitProgress.hidden = false;
+  if (body.status === "queued") {
+    submitProgress.removeAttribute("value"); // indeterminate while it waits
+    submitStatus.textContent = t("exercise.submit.queued", { position: body.position + 1 });
+  } else {
+    submitProgress.value = body.progress ?? 0;
+    submitStatus.textContent = t("exercise.submit.grading", { percent: Math.round(100 * (body.progress ?? 0)) });
   }
 }
 

@@ -20,12 +20,12 @@ document.querySelectorAll("code.listing").forEach((element) => hljs.highlightEle
 const renderTex = (element, tex) => katex.render(tex, element, { displayMode: true, throwOnError: false });
 document.querySelectorAll("[data-tex]").forEach((element) => renderTex(element, element.dataset.tex));
 
-const lessonUrl = `./lessons/${pageData.slug}.js`;
+// The module its manifest names (web/js/lessons/<slug>.toml, read by server/catalog.py).
 let lesson;
 try {
-  lesson = await import(lessonUrl);
+  lesson = await import(pageData.module);
 } catch (error) {
-  showError(errorBox, new DemoError("error.load", { file: `js/lessons/${pageData.slug}.js`, status: error.message }), t);
+  showError(errorBox, new DemoError("error.load", { file: pageData.module, status: error.message }), t);
   throw error;
 }
 

@@ -21,12 +21,10 @@ export function followStage(pageData, lesson, t, params, info) {
   query.set("lang", languageLink.hreflang);
   languageLink.search = query.toString();
 
-  // The status line: the lesson's own (e.g. a server computation's progress), or the draw order.
+  // The status line: the lesson's own (a draw order, a server computation's progress), if any.
   const status = document.getElementById("demo-status");
   const lessonStatus = info.error === undefined ? lesson.status?.(params, info, t) : null;
-  status.textContent = lessonStatus?.text ?? (info.drawOrder
-    ? `${t("status.draw-order")} ${info.drawOrder.map((name) => t(`object.${name}`)).join(" → ")}`
-    : "");
+  status.textContent = lessonStatus?.text ?? "";
   const progress = document.getElementById("demo-progress");
   progress.hidden = lessonStatus?.progress === undefined;
   if (!progress.hidden) progress.value = lessonStatus.progress;

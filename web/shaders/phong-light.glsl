@@ -1,5 +1,6 @@
-// The course's Phong model, shared by phong.frag and shadow-lit.frag through
-// `// #include "phong-light.glsl"` (web/js/core/program.js pastes it in at load).
+// The course's Phong model, shared by phong.frag, shadow-lit.frag, mirror-reflected.frag
+// and ssao-lit.frag through `// #include "phong-light.glsl"` (web/js/core/program.js
+// pastes it in at load).
 
 struct Material {
   vec3 Ka, Kd, Ks;

@@ -1,7 +1,7 @@
 #version 300 es
 precision highp float;
 // Per-fragment Phong; the model itself (material, light, checkerboard) is in
-// phong-light.glsl, shared with the shadow-mapping lesson.
+// phong-light.glsl, shared with the shadow-mapping, mirror and SSAO shaders.
 
 // #include "phong-light.glsl"
 

@@ -5,7 +5,7 @@ precision highp float;
 // normal, v = (q − p)/|q − p| and d = |q − p|, occludes max(0, dot(n, v)) · 1/(1 + d).
 // The neighbours are a seeded kernel of offsets in the unit disk, scaled to the
 // `radius` (world units) projected at the pixel's depth and rotated per pixel by a
-// 4×4 tiled noise texture. Out: the accessibility 1 − strength · mean occlusion.
+// tiled noise texture. Out: the accessibility 1 − strength · mean occlusion.
 
 // #include "ssao-position.glsl"
 
@@ -15,7 +15,7 @@ uniform int samples;
 uniform float radius;
 uniform float strength;
 uniform bool noise;
-uniform sampler2D rotationNoise; // 4×4 texels, REPEAT: (cos θ, sin θ) · 0.5 + 0.5
+uniform sampler2D rotationNoise; // NOISE_SIZE² texels (ssao.js), REPEAT: (cos θ, sin θ) · 0.5 + 0.5
 
 out vec4 accessibility;
 
@@ -28,7 +28,9 @@ void main() {
   }
   vec3 n = texture(normals, uv).xyz;
   vec3 p = eyePosition(uv, centreDepth);
-  vec2 rotation = noise ? texture(rotationNoise, gl_FragCoord.xy / 4.0).xy * 2.0 - 1.0 : vec2(1.0, 0.0);
+  // One texel per pixel, the texture tiled over the screen.
+  vec2 tile = gl_FragCoord.xy / vec2(textureSize(rotationNoise, 0));
+  vec2 rotation = noise ? texture(rotationNoise, tile).xy * 2.0 - 1.0 : vec2(1.0, 0.0);
   mat2 rotate = mat2(rotation.x, rotation.y, -rotation.y, rotation.x);
   // `radius` world units at this depth, in pixels: what the projection maps it to.
   vec2 pixels = radius * projectionScale * 0.5 * viewportSize / centreDepth;

@@ -1,5 +1,6 @@
 import { FAR, NEAR } from "./camera.js";
 import { createFramebuffer } from "./framebuffer.js";
+import { resetSettings } from "./glState.js";
 import { loadProgram } from "./program.js";
 
 // One colour per stencil value, as bytes: 0..7 each its own, the last for 8 and above.
@@ -17,7 +18,8 @@ export const STENCIL_PALETTE = [
 const STENCIL_VALUES_PAINTED = STENCIL_PALETTE.length - 1;
 
 // Buffer views: the lesson draws into an FBO exactly as it would to the canvas,
-// then one full-screen pass shows the buffer the student asked for.
+// then one full-screen pass shows the buffer the student asked for. Each starts
+// and ends at the baseline (glState.js).
 export async function loadBufferViews(gl) {
   const [depthView, flat] = await Promise.all([
     loadProgram(gl, "/static/shaders/fullscreen.vert", "/static/shaders/depth-view.frag"),
@@ -42,6 +44,8 @@ export async function loadBufferViews(gl) {
       gl.uniform1f(depthView.uniforms.farthest, farthest);
       gl.drawArrays(gl.TRIANGLES, 0, 3);
       gl.bindTexture(gl.TEXTURE_2D, null);
+      gl.enable(gl.DEPTH_TEST);
+      resetSettings(gl);
     },
     // WebGL 2 cannot sample a stencil buffer, so we count instead: one full-screen
     // draw per value i that only passes where the stencil holds i, painted in the
@@ -50,8 +54,6 @@ export async function loadBufferViews(gl) {
       gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
       gl.viewport(0, 0, target.width, target.height);
       gl.disable(gl.DEPTH_TEST);
-      gl.disable(gl.BLEND);
-      gl.disable(gl.CULL_FACE);
       gl.useProgram(flat.program);
       gl.enable(gl.STENCIL_TEST);
       gl.stencilMask(0x00); // look, do not touch
@@ -64,6 +66,8 @@ export async function loadBufferViews(gl) {
       });
       gl.disable(gl.STENCIL_TEST);
       gl.stencilMask(0xff);
+      gl.enable(gl.DEPTH_TEST);
+      resetSettings(gl);
       const counts = countColours(gl, target);
       gl.bindFramebuffer(gl.READ_FRAMEBUFFER, target.framebuffer);
       gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);

@@ -4,6 +4,7 @@ import { DemoError, showError } from "./errors.js";
 import { adoptStudentPrograms, setGivenUniforms } from "./exerciseUniforms.js";
 import { createTranslator } from "./i18n.js";
 import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
+import { resetSettings } from "./glState.js";
 import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
@@ -13,10 +14,11 @@ const ASPECT = 2 / 3; // height / width of a canvas that fits the page
 const ANIMATION_DEGREES_PER_SECOND = 20;
 
 // The demo contract shared by every lesson (window.demo): ready, params, set(),
-// info(), snapshot(), gl, canvas. A lesson module exports init(gl, { redraw }),
+// load(), info(), snapshot(), gl, canvas. A lesson module exports init(gl, { redraw }),
 // dispose(gl, state) (frees what init made), draw(gl, state, frame), drawPlain(gl,
 // state, frame), info(state, frame) and optionally views(params) and panelLinks.
-// onFrame(params, info) lets the page follow each frame.
+// draw() finds the GL state at the baseline of glState.js with the frame's output
+// bound, and leaves it so. onFrame(params, info) lets the page follow each frame.
 //
 // `editable` (an exercise's page, where the student rewrites one shader): a lesson
 // that fails to initialise leaves the demo alive, showing the error on a blank
@@ -37,6 +39,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
   const redraw = () => requestFrame().catch(() => {}); // a failed frame already shows its error
   try {
     gl = createContext(canvas);
+    gl.enable(gl.DEPTH_TEST); // the baseline's one change to WebGL's initial state (glState.js)
     const [initialised, views] = await Promise.allSettled([lesson.init(gl, { redraw }), loadBufferViews(gl)]);
     if (views.status === "rejected") throw views.reason;
     bufferViews = views.value;
@@ -60,8 +63,9 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
 
   // One frame: every view of the lesson in its own viewport, left to right, drawn
   // to the canvas or, for a buffer view, to an FBO shown afterwards. frame.target
-  // is where the lesson's final image goes (a lesson with passes of its own
-  // binds it again after them).
+  // is where the lesson's final image goes; frame.bindOutput() binds it, in the
+  // view's viewport and scissored to it (so that a clear stays in the view), before
+  // draw() and after each of its passes into an FBO of its own (withTarget).
   function render(time = performance.now()) {
     const views = lesson.views ? lesson.views(params) : [{ params: {} }];
     fitCanvas(canvas, params, views.length);
@@ -75,17 +79,24 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
       const width = Math.floor(canvas.width / views.length);
       const viewport = [index * width, 0, index === views.length - 1 ? canvas.width - index * width : width, canvas.height];
       const camera = orbitCamera(cameraParams(time), viewport[2] / viewport[3]);
-      return { ...camera, viewport, target, params: { ...params, ...view.params }, label: view.label };
+      const bindOutput = () => {
+        gl.bindFramebuffer(gl.FRAMEBUFFER, target);
+        gl.viewport(...viewport);
+        gl.enable(gl.SCISSOR_TEST);
+        gl.scissor(...viewport);
+      };
+      return { ...camera, viewport, target, bindOutput, params: { ...params, ...view.params }, label: view.label };
     });
-    gl.bindFramebuffer(gl.FRAMEBUFFER, target);
-    gl.enable(gl.SCISSOR_TEST);
     for (const frame of frames) {
-      gl.viewport(...frame.viewport);
-      gl.scissor(...frame.viewport);
+      frame.bindOutput();
       setGivenUniforms(gl, () => lesson.info(state, frame));
       lesson.draw(gl, state, frame);
+      resetSettings(gl); // the lesson's blendFunc, stencilOp, … and program (glState.js)
     }
+    // Back to the baseline: the canvas, whole. The buffer views keep it.
     gl.disable(gl.SCISSOR_TEST);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, canvas.width, canvas.height);
     // Half to one and a half camera distances: the scene's depths, at good contrast.
     if (params.buffer === "depth") bufferViews.showDepth(0.5 * params.distance, 1.5 * params.distance);
     stencilCounts = params.buffer === "stencil" ? bufferViews.showStencil() : null;
@@ -146,6 +157,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     gl.viewport(...viewport);
     const camera = orbitCamera(params, canvas.width / canvas.height);
     lesson.drawPlain(gl, state, { ...camera, viewport, target: null, params });
+    resetSettings(gl);
   }
 
   const updatePanel = buildPanel(panel, schema, pageData.lang, t, (partial) => {
@@ -191,6 +203,11 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
       params = next;
       publishParams();
       return requestFrame();
+    },
+    // The schema's defaults, then `values`: the page as loading the URL of `values`
+    // draws it, in one frame (graders and tests reuse a page this way). Validated like set().
+    load(values) {
+      return demo.set({ ...defaults(schema), ...values });
     },
     reset(groups = ["technique", "mistakes"]) {
       const initial = defaults(schema.filter((param) => groups.includes(param.group)));

@@ -1,5 +1,5 @@
 // What info() tells the tests about one scene object ({name, mesh, model,
-// material}): enough for tests/oracle.py to intersect and shade it in numpy.
+// material}): enough for the tests/oracle/ package to intersect and shade it in numpy.
 export function objectInfo(object, material = object.material) {
   return {
     name: object.name,

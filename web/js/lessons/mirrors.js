@@ -4,20 +4,18 @@
 // Both draw the reflected scene with mirror-reflected.frag, which clips it against
 // the mirror's plane: nothing behind the mirror may show in it.
 import { mat4, vec3 } from "gl-matrix";
-import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
+import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
+import { BIAS_MATRIX, fromRows } from "../core/matrices.js";
+import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
-
-export const BACKGROUND = [0.16, 0.18, 0.22];
 
 // The glass's own colour: mirrorAlpha of it goes over the reflection (over operator).
 export const MIRROR_TINT = [0.7, 0.82, 0.9];
 
-// B: clip space [-1, 1] to texture space [0, 1] (column-major).
-const BIAS_MATRIX = [0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0.5, 0.5, 0.5, 1];
 const IDENTITY = mat4.create();
 
 const LIGHT = {
@@ -27,42 +25,34 @@ const LIGHT = {
   specular: [0.6, 0.6, 0.6],
 };
 
-const matte = (r, g, b) => ({ ambient: [r, g, b], diffuse: [r, g, b], specular: [0.3, 0.3, 0.3], shininess: 16, alpha: 1 });
-
-const place = (translation, scale, degreesX = 0) => {
-  const model = mat4.fromTranslation(mat4.create(), translation);
-  mat4.rotateX(model, model, (degreesX * Math.PI) / 180);
-  return mat4.scale(model, model, scale);
-};
-
 // The two mirrors: the unit plane (facing +Y) placed by a model matrix, and the
 // plane N·x + d = 0 it lies in. The floor mirror is a pane lying 0.02 above the
 // floor (so the floor is behind it); the wall mirror stands at z = −1.8, facing
 // +Z (rotated 90° about X), with the floor and one box behind its plane.
 export const MIRRORS = {
-  floor: { model: place([0.2, 0.02, 0.7], [2.6, 1, 2.2]), plane: [0, 1, 0, -0.02] },
-  wall: { model: place([0.2, 1.15, -1.8], [3.2, 1, 2.1], 90), plane: [0, 0, 1, 1.8] },
+  floor: { model: placed([0.2, 0.02, 0.7], [2.6, 1, 2.2]), plane: [0, 1, 0, -0.02] },
+  wall: { model: placed([0.2, 1.15, -1.8], [3.2, 1, 2.1], { pitchDegrees: 90 }), plane: [0, 0, 1, 1.8] },
 };
 
 // Boxes and a ball in front of both mirrors, some partly outside their extent,
 // and the green box behind the wall mirror's plane.
 function buildScene(cube, plane, ball) {
   return [
-    { name: "floor", mesh: plane, model: place([0, 0, 0], [6, 1, 6]),
+    { name: "floor", mesh: plane, model: placed([0, 0, 0], [6, 1, 6]),
       material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
-    { name: "column", mesh: cube, model: place([-1.0, 0.9, -1.0], [0.5, 1.8, 0.5]), material: matte(0.3, 0.55, 0.95) },
-    { name: "box", mesh: cube, model: place([1.45, 0.35, 0.5], [0.7, 0.7, 0.7]), material: matte(0.95, 0.55, 0.15) },
-    { name: "ball", mesh: ball, model: place([-0.3, 0.5, 0.9], [1, 1, 1]),
+    { name: "column", mesh: cube, model: placed([-1.0, 0.9, -1.0], [0.5, 1.8, 0.5]), material: matte(0.3, 0.55, 0.95) },
+    { name: "box", mesh: cube, model: placed([1.45, 0.35, 0.5], [0.7, 0.7, 0.7]), material: matte(0.95, 0.55, 0.15) },
+    { name: "ball", mesh: ball, model: placed([-0.3, 0.5, 0.9], [1, 1, 1]),
       material: { ...matte(0.9, 0.3, 0.35), specular: [0.7, 0.7, 0.7], shininess: 40 } },
-    { name: "behind", mesh: cube, model: place([1.75, 0.45, -2.45], [0.9, 0.9, 0.9]), material: matte(0.35, 0.8, 0.4) },
+    { name: "behind", mesh: cube, model: placed([1.75, 0.45, -2.45], [0.9, 0.9, 0.9]), material: matte(0.35, 0.8, 0.4) },
   ];
 }
 
 // #region reflectionMatrix
 // The symmetry about the plane N·x + d = 0 (|N| = 1): x' = x − 2 (N·x + d) N, i.e.
 // R = I − 2 N Nᵀ with translation −2 d N. Written row by row; gl-matrix is
-// column-major, so R[row][column] goes to m[4 * column + row]. R·R = I and
-// det R = −1: it turns the winding of every triangle round.
+// column-major, so fromRows puts R[row][column] in m[4 * column + row]. R·R = I
+// and det R = −1: it turns the winding of every triangle round.
 export function reflectionMatrix([Nx, Ny, Nz, d]) {
   const rows = [
     [1 - 2 * Nx * Nx, -2 * Nx * Ny, -2 * Nx * Nz, -2 * Nx * d],
@@ -70,9 +60,7 @@ export function reflectionMatrix([Nx, Ny, Nz, d]) {
     [-2 * Nz * Nx, -2 * Nz * Ny, 1 - 2 * Nz * Nz, -2 * Nz * d],
     [0, 0, 0, 1],
   ];
-  const m = new Float32Array(16);
-  for (let row = 0; row < 4; row++) for (let column = 0; column < 4; column++) m[4 * column + row] = rows[row][column];
-  return m;
+  return fromRows(rows);
 }
 // #endregion
 
@@ -89,7 +77,7 @@ export async function init(gl) {
   const ball = createMesh(gl, exampleSphere);
   const objects = buildScene(cube, planeMesh, ball);
   // The reflection texture is resampled onto the mirror: read bilinearly (LINEAR).
-  const target = createFramebuffer(gl, { filter: "LINEAR" });
+  const target = createFramebuffer(gl, { colors: [{ format: "RGBA8", filter: "LINEAR" }] });
   return { phong, reflected, flat, mirrorTexture, textureView, objects, planeMesh, meshes: [cube, planeMesh, ball], target };
 }
 
@@ -222,31 +210,24 @@ function reflectedCamera(frame) {
 
 // #region textureMirror
 // Pass 1: the real scene from the reflected camera into a textureSize² colour
-// texture (a framebuffer object), clipped at the mirror's plane.
+// texture (a framebuffer object), clipped at the mirror's plane; then back to
+// where demo.js wants the final image (the canvas, or a buffer view's FBO).
 function renderReflectionTexture(gl, state, frame) {
   const { target } = state;
   const { params } = frame;
-  const size = params.textureSize;
-  target.resize(size, size);
+  target.resize(params.textureSize, params.textureSize);
   const camera = reflectedCamera(frame);
-  gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
-  gl.disable(gl.SCISSOR_TEST); // demo.js scissors to the canvas view; the texture is whole
-  gl.viewport(0, 0, size, size);
-  gl.clearColor(...BACKGROUND, 1.0);
-  gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-  gl.enable(gl.DEPTH_TEST);
-  gl.enable(gl.CULL_FACE);
-  gl.cullFace(gl.BACK);
-  gl.frontFace(gl.CW); // V · R mirrors the image: the winding turns round here too
-  drawReflected(gl, state, camera, IDENTITY, LIGHT.position, mirrorOf(params).plane);
-  gl.frontFace(gl.CCW);
-  gl.disable(gl.CULL_FACE);
-
-  // Back to where demo.js wants the final image (the canvas, or a buffer view's FBO).
-  gl.bindFramebuffer(gl.FRAMEBUFFER, frame.target);
-  gl.enable(gl.SCISSOR_TEST);
-  gl.viewport(...frame.viewport);
-  gl.scissor(...frame.viewport);
+  withTarget(gl, target, frame, () => {
+    gl.clearColor(...BACKGROUND, 1.0);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.enable(gl.DEPTH_TEST);
+    gl.enable(gl.CULL_FACE);
+    gl.cullFace(gl.BACK);
+    gl.frontFace(gl.CW); // V · R mirrors the image: the winding turns round here too
+    drawReflected(gl, state, camera, IDENTITY, LIGHT.position, mirrorOf(params).plane);
+    gl.frontFace(gl.CCW);
+    gl.disable(gl.CULL_FACE);
+  });
 }
 
 // Pass 2: the scene from the camera, then the mirror with the texture projected.

@@ -7,9 +7,9 @@ import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSp
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, loadProgram } from "../core/program.js";
 import { matrixEntries } from "../core/formulas.js";
+import { fromRows } from "../core/matrices.js";
+import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
-
-export const BACKGROUND = [0.16, 0.18, 0.22];
 
 // Near black: with shadowAlpha the floor shows through (lecture: «utilizando transparencia»).
 export const SHADOW_COLOUR = [0.03, 0.03, 0.06];
@@ -21,10 +21,6 @@ const LIGHT_COLOURS = {
   specular: [0.6, 0.6, 0.6],
 };
 
-const matte = (r, g, b) => ({ ambient: [r, g, b], diffuse: [r, g, b], specular: [0.3, 0.3, 0.3], shininess: 16, alpha: 1 });
-
-const place = (translation, scale) => mat4.scale(mat4.create(), mat4.fromTranslation(mat4.create(), translation), scale);
-
 // A finite 5×5 floor with the background around it, so that a shadow that is not
 // clipped visibly hangs past its edge. The casters stand on it or float above it;
 // the L is non-convex (two boxes); the sphere is a curved receiver placed where the
@@ -35,18 +31,18 @@ function buildScene(cube, plane, ball) {
   return [
     { name: "floor", mesh: plane, model: floorModel({ floorTiltX: 0, floorTiltZ: 0, floorHeight: 0 }), receiver: true,
       material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
-    { name: "column", mesh: cube, model: place([0.9, 1.1, -1.4], [0.45, 2.2, 0.45]), caster: true, material: matte(0.95, 0.55, 0.15) },
-    { name: "l-post", mesh: cube, model: place([-0.6, 0.95, 1.2], [0.5, 1.9, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
-    { name: "l-base", mesh: cube, model: place([0.325, 0.25, 1.2], [1.35, 0.5, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
-    { name: "cube", mesh: cube, model: place([0.3, 2.2, 0.55], [0.5, 0.3, 0.5]), caster: true, material: matte(0.9, 0.3, 0.35) },
-    { name: "sphere", mesh: ball, model: place([1.8, 0.55, 0.5], [1.1, 1.1, 1.1]), caster: true, material: { ...matte(0.9, 0.9, 0.9), specular: [0.7, 0.7, 0.7], shininess: 40 } },
+    { name: "column", mesh: cube, model: placed([0.9, 1.1, -1.4], [0.45, 2.2, 0.45]), caster: true, material: matte(0.95, 0.55, 0.15) },
+    { name: "l-post", mesh: cube, model: placed([-0.6, 0.95, 1.2], [0.5, 1.9, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
+    { name: "l-base", mesh: cube, model: placed([0.325, 0.25, 1.2], [1.35, 0.5, 0.6]), caster: true, material: matte(0.3, 0.6, 0.95) },
+    { name: "cube", mesh: cube, model: placed([0.3, 2.2, 0.55], [0.5, 0.3, 0.5]), caster: true, material: matte(0.9, 0.3, 0.35) },
+    { name: "sphere", mesh: ball, model: placed([1.8, 0.55, 0.5], [1.1, 1.1, 1.1]), caster: true, material: { ...matte(0.9, 0.9, 0.9), specular: [0.7, 0.7, 0.7], shininess: 40 } },
   ];
 }
 
 // #region shadowMatrix
 // Formula (2): M projects every point P onto the plane N·x + d = 0 along the line
 // from the light L_P. Written out by hand, row by row; gl-matrix stores matrices
-// column-major, so M[row][column] goes to m[4 * column + row].
+// column-major, so fromRows puts M[row][column] in m[4 * column + row].
 export function shadowMatrix([Lx, Ly, Lz], [Nx, Ny, Nz, d]) {
   const NdotL = Nx * Lx + Ny * Ly + Nz * Lz;
   const rows = [
@@ -55,9 +51,7 @@ export function shadowMatrix([Lx, Ly, Lz], [Nx, Ny, Nz, d]) {
     [-Lz * Nx, -Lz * Ny, NdotL + d - Lz * Nz, -Lz * d],
     [-Nx, -Ny, -Nz, NdotL],
   ];
-  const m = new Float32Array(16);
-  for (let row = 0; row < 4; row++) for (let column = 0; column < 4; column++) m[4 * column + row] = rows[row][column];
-  return m;
+  return fromRows(rows);
 }
 // #endregion
 
@@ -82,7 +76,7 @@ export function floorPlane(params) {
 }
 
 // The scene's objects with the floor where the parameters put it.
-const placed = (objects, params) => {
+const withFloor = (objects, params) => {
   const [floor, ...rest] = objects;
   return [{ ...floor, model: floorModel(params) }, ...rest];
 };
@@ -107,7 +101,7 @@ export function dispose(gl, { phong, flat, unlit, meshes }) {
   meshes.forEach((mesh) => deleteMesh(gl, mesh));
 }
 
-const markerModel = (params) => place(lightPosition(params), [0.22, 0.22, 0.22]);
+const markerModel = (params) => placed(lightPosition(params), [0.22, 0.22, 0.22]);
 
 // An unlit program in one colour, with the camera: the shadow objects' (flat, which
 // also takes M) or the marker's (unlit).
@@ -136,7 +130,7 @@ function drawMarker(gl, { unlit, ball }, frame) {
 export function draw(gl, state, frame) {
   const { phong } = state;
   const { params } = frame;
-  const [floor, ...rest] = placed(state.objects, params);
+  const [floor, ...rest] = withFloor(state.objects, params);
   gl.clearColor(...BACKGROUND, 1.0);
   gl.clearStencil(0);
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT | gl.STENCIL_BUFFER_BIT);
@@ -210,7 +204,7 @@ export function drawPlain(gl, state, frame) {
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.enable(gl.DEPTH_TEST);
   state.phong.use(frame, lightOf(frame.params));
-  drawLit(state.phong, placed(state.objects, frame.params));
+  drawLit(state.phong, withFloor(state.objects, frame.params));
   drawMarker(gl, state, frame);
 }
 
@@ -224,7 +218,7 @@ export function info({ objects }, frame) {
     shadowColour: SHADOW_COLOUR,
     shadowAlpha: params.shadowAlpha,
     objects: [
-      ...placed(objects, params).map((object) => ({
+      ...withFloor(objects, params).map((object) => ({
         ...objectInfo(object),
         caster: Boolean(object.caster),
         receiver: Boolean(object.receiver),

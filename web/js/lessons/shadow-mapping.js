@@ -3,12 +3,13 @@
 // texture, with textureProj on a sampler2DShadow, whether each fragment is the
 // nearest thing the light sees. Every problem of the lecture is a parameter.
 import { mat3, mat4, vec3 } from "gl-matrix";
+import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, loadProgram } from "../core/program.js";
+import { BIAS_MATRIX } from "../core/matrices.js";
+import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
-
-export const BACKGROUND = [0.16, 0.18, 0.22];
 
 const LIGHT_COLOURS = {
   ambient: [0.25, 0.25, 0.25],
@@ -21,39 +22,21 @@ const LIGHT_COLOURS = {
 export const SCENE_CENTRE = [0, 0.5, 0];
 export const SCENE_RADIUS = 4.3;
 
-// B: clip space [-1, 1] to texture space [0, 1] (column-major, like gl-matrix).
-export const BIAS_MATRIX = [0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0.5, 0.5, 0.5, 1];
-
 const MARKER_COLOUR = [1.0, 0.9, 0.35];
 const FRUSTUM_COLOUR = [1.0, 0.8, 0.3];
 const MARKER_SCALE = 0.16; // the marker is a sphere of radius 0.08
-
-const matte = (r, g, b, specular = 0.3, shininess = 16) => ({
-  ambient: [r, g, b],
-  diffuse: [r, g, b],
-  specular: [specular, specular, specular],
-  shininess,
-  alpha: 1,
-});
-
-const place = (translation, scale, degreesY = 0, degreesX = 0) => {
-  const model = mat4.fromTranslation(mat4.create(), translation);
-  mat4.rotateY(model, model, (degreesY * Math.PI) / 180);
-  mat4.rotateX(model, model, (degreesX * Math.PI) / 180);
-  return mat4.scale(model, model, scale);
-};
 
 // Boxes and a ball resting on the floor (their contact shadows show peter-panning
 // first) and a one-sided board facing the light: an open surface, which
 // disappears from the map when the depth pass culls front faces.
 function buildScene(cube, plane, ball) {
   return [
-    { name: "floor", mesh: plane, model: place([0, 0, 0], [6, 1, 6]),
+    { name: "floor", mesh: plane, model: placed([0, 0, 0], [6, 1, 6]),
       material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
-    { name: "column", mesh: cube, model: place([-1.6, 1.0, -1.0], [0.7, 2.0, 0.7]), material: matte(0.95, 0.55, 0.15) },
-    { name: "block", mesh: cube, model: place([1.1, 0.35, -1.5], [1.4, 0.7, 0.8], 15), material: matte(0.9, 0.9, 0.9) },
-    { name: "ball", mesh: ball, model: place([-0.4, 0.5, 0.8], [1, 1, 1]), material: matte(0.85, 0.25, 0.2, 0.6, 32) },
-    { name: "board", mesh: plane, model: place([1.5, 0.5, 0.5], [1.0, 1, 1.0], -30, 90), material: matte(0.3, 0.5, 0.9) },
+    { name: "column", mesh: cube, model: placed([-1.6, 1.0, -1.0], [0.7, 2.0, 0.7]), material: matte(0.95, 0.55, 0.15) },
+    { name: "block", mesh: cube, model: placed([1.1, 0.35, -1.5], [1.4, 0.7, 0.8], { yawDegrees: 15 }), material: matte(0.9, 0.9, 0.9) },
+    { name: "ball", mesh: ball, model: placed([-0.4, 0.5, 0.8], [1, 1, 1]), material: matte(0.85, 0.25, 0.2, 0.6, 32) },
+    { name: "board", mesh: plane, model: placed([1.5, 0.5, 0.5], [1.0, 1, 1.0], { yawDegrees: -30, pitchDegrees: 90 }), material: matte(0.3, 0.5, 0.9) },
   ];
 }
 
@@ -79,8 +62,7 @@ export async function init(gl) {
 export function dispose(gl, { plain, lit, depth, flat, mapView, meshes, shadow, frustum }) {
   [plain, lit, depth, flat, mapView].forEach(({ program }) => gl.deleteProgram(program));
   meshes.forEach((mesh) => deleteMesh(gl, mesh));
-  gl.deleteFramebuffer(shadow.framebuffer);
-  gl.deleteTexture(shadow.texture);
+  deleteFramebuffer(gl, shadow);
   gl.deleteSampler(shadow.viewSampler);
   gl.deleteVertexArray(frustum.vao);
   gl.deleteBuffer(frustum.buffer);
@@ -109,16 +91,20 @@ export function lightCamera(params) {
   }
   const viewProjection = mat4.multiply(mat4.create(), projection, view);
   // World → shadow-map texture space: s = B · P_light · V_light · world.
-  const shadowMatrix = mat4.multiply(mat4.create(), BIAS_MATRIX, viewProjection);
+  const shadowMapMatrix = mat4.multiply(mat4.create(), BIAS_MATRIX, viewProjection);
   const towardsLight = vec3.normalize(vec3.create(), vec3.subtract(vec3.create(), position, SCENE_CENTRE));
-  return { position, view, projection, viewProjection, shadowMatrix, near, far, towardsLight };
+  return { position, view, projection, viewProjection, shadowMapMatrix, near, far, towardsLight };
 }
 // #endregion
 
 // #region shadowMap
-// The shadow map: a depth texture as the only attachment of a framebuffer object.
+// The shadow map: a depth texture as the only attachment of a framebuffer object (no
+// colour is written or read: drawBuffers([NONE])). sampler2DShadow: textureProj
+// compares the reference depth with the stored one (1 where reference <= stored:
+// the light reaches the fragment).
 function createShadowMap(gl) {
-  const shadow = { framebuffer: gl.createFramebuffer(), texture: gl.createTexture(), size: 0, filter: null };
+  const shadow = createFramebuffer(gl, { colors: [], depth: { format: "DEPTH_COMPONENT24", compare: "LEQUAL" } });
+  shadow.filter = "nearest"; // how it is read (createFramebuffer's NEAREST), until prepareShadowMap changes it
   // Looking at the map as an image needs it without comparison: a sampler object
   // overrides the texture's own compare mode while the view samples it.
   shadow.viewSampler = gl.createSampler();
@@ -132,34 +118,17 @@ function createShadowMap(gl) {
 
 // A new mapSize allocates the texture again; a new filter only changes how it is read.
 function prepareShadowMap(gl, shadow, size, filter) {
-  if (size !== shadow.size) {
-    gl.bindTexture(gl.TEXTURE_2D, shadow.texture);
-    gl.texImage2D(gl.TEXTURE_2D, 0, gl.DEPTH_COMPONENT24, size, size, 0, gl.DEPTH_COMPONENT, gl.UNSIGNED_INT, null);
-    // sampler2DShadow: textureProj compares the reference depth with the stored one
-    // (1 where reference <= stored: the light reaches the fragment).
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_COMPARE_MODE, gl.COMPARE_REF_TO_TEXTURE);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_COMPARE_FUNC, gl.LEQUAL);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
-    gl.bindFramebuffer(gl.FRAMEBUFFER, shadow.framebuffer);
-    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.TEXTURE_2D, shadow.texture, 0);
-    gl.drawBuffers([gl.NONE]); // no colour is written...
-    gl.readBuffer(gl.NONE); // ...or read: the FBO has only depth
-    const status = gl.checkFramebufferStatus(gl.FRAMEBUFFER);
-    if (status !== gl.FRAMEBUFFER_COMPLETE) throw new Error(`shadow map framebuffer incomplete: 0x${status.toString(16)}`);
-    shadow.size = size;
-    shadow.filter = null;
-  }
+  shadow.resize(size, size);
   if (filter !== shadow.filter) {
     // LINEAR on a depth texture in compare mode blends the answers of the 2×2
     // nearest texels: the hardware's own small PCF.
     const mode = filter === "linear" ? gl.LINEAR : gl.NEAREST;
-    gl.bindTexture(gl.TEXTURE_2D, shadow.texture);
+    gl.bindTexture(gl.TEXTURE_2D, shadow.depth);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, mode);
     gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, mode);
+    gl.bindTexture(gl.TEXTURE_2D, null);
     shadow.filter = filter;
   }
-  gl.bindTexture(gl.TEXTURE_2D, null);
 }
 // #endregion
 
@@ -169,20 +138,15 @@ export function draw(gl, state, frame) {
   const light = lightCamera(params);
   prepareShadowMap(gl, state.shadow, params.mapSize, params.filter);
 
-  // Pass 1: the scene from the light, depth only, into the shadow map.
-  gl.bindFramebuffer(gl.FRAMEBUFFER, state.shadow.framebuffer);
-  gl.disable(gl.SCISSOR_TEST); // demo.js scissors to the canvas view; the map is a whole texture
-  gl.viewport(0, 0, state.shadow.size, state.shadow.size);
-  gl.clear(gl.DEPTH_BUFFER_BIT);
-  gl.enable(gl.DEPTH_TEST);
-  drawDepthPass(gl, state, light, params);
+  // Pass 1: the scene from the light, depth only, into the whole shadow map.
+  withTarget(gl, state.shadow, frame, () => {
+    gl.clear(gl.DEPTH_BUFFER_BIT);
+    gl.enable(gl.DEPTH_TEST);
+    drawDepthPass(gl, state, light, params);
+  });
 
   // Pass 2: the scene from the camera, into where demo.js wants the final image
-  // (the canvas, or a buffer view's FBO).
-  gl.bindFramebuffer(gl.FRAMEBUFFER, frame.target);
-  gl.enable(gl.SCISSOR_TEST);
-  gl.viewport(...frame.viewport);
-  gl.scissor(...frame.viewport);
+  // (the canvas, or a buffer view's FBO), bound again by withTarget.
   gl.clearColor(...BACKGROUND, 1.0);
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
 
@@ -192,7 +156,6 @@ export function draw(gl, state, frame) {
     const square = mapViewport(frame.viewport);
     gl.viewport(...square);
     drawCameraPass(gl, state, { view: light.view, projection: light.projection }, light, params);
-    gl.viewport(...frame.viewport);
   } else {
     drawCameraPass(gl, state, frame, light, params);
     drawLightMarker(gl, state, frame, light);
@@ -223,10 +186,10 @@ function drawCameraPass(gl, { lit, shadow, objects }, camera, light, params) {
   lit.use(camera, { ...LIGHT_COLOURS, position: light.position });
   const u = lit.uniforms;
   gl.activeTexture(gl.TEXTURE1);
-  gl.bindTexture(gl.TEXTURE_2D, shadow.texture);
+  gl.bindTexture(gl.TEXTURE_2D, shadow.depth);
   gl.uniform1i(u.shadowMap, 1);
-  gl.uniformMatrix4fv(u.shadowMatrix, false, light.shadowMatrix);
-  gl.uniform1f(u.texel, 1 / shadow.size);
+  gl.uniformMatrix4fv(u.shadowMapMatrix, false, light.shadowMapMatrix);
+  gl.uniform1f(u.texel, 1 / shadow.width);
   gl.uniform1i(u.pcfRadius, (Number(params.pcf) - 1) / 2);
   gl.uniform1f(u.bias, params.bias);
   gl.uniform1f(u.slopeBias, params.slopeBias);
@@ -251,7 +214,7 @@ function showShadowMap(gl, { mapView, shadow }, light, viewport) {
   gl.disable(gl.DEPTH_TEST);
   gl.useProgram(mapView.program);
   gl.activeTexture(gl.TEXTURE1);
-  gl.bindTexture(gl.TEXTURE_2D, shadow.texture);
+  gl.bindTexture(gl.TEXTURE_2D, shadow.depth);
   gl.bindSampler(1, shadow.viewSampler); // compare mode NONE: read the stored depth itself
   gl.uniform1i(mapView.uniforms.depthMap, 1);
   gl.uniform4fv(mapView.uniforms.viewport, viewport);
@@ -280,7 +243,7 @@ export function insetViewport([x, y, width, height]) {
 }
 
 function markerModel(light) {
-  return place(light.position, [MARKER_SCALE, MARKER_SCALE, MARKER_SCALE]);
+  return placed(light.position, [MARKER_SCALE, MARKER_SCALE, MARKER_SCALE]);
 }
 
 // Unlit, and not in the depth pass: the marker shows where the light is and casts nothing.
@@ -348,12 +311,12 @@ export function info(state, frame) {
       ...(directional && { direction: Array.from(light.towardsLight) }), // oracle.phong: a light from one direction
       view: Array.from(light.view),
       projection: Array.from(light.projection),
-      shadowMatrix: Array.from(light.shadowMatrix),
+      shadowMapMatrix: Array.from(light.shadowMapMatrix),
       near: light.near,
       far: light.far,
       sceneRadius: SCENE_RADIUS, // the frustum is fitted to the sphere around target of this radius
     },
-    mapSize: state.shadow.size || params.mapSize,
+    mapSize: state.shadow.width || params.mapSize,
     biasMatrix: BIAS_MATRIX,
     background: BACKGROUND,
     objects: state.objects.map((object) => objectInfo(object)),

@@ -3,23 +3,23 @@
 // occlusion from neighbours sampled at random, max(0, dot(n, v)) · 1/(1 + d), into
 // an FBO of its own, (3) that occlusion smoothed into another FBO, (4) Phong whose
 // constant ambient term is attenuated by it. The scene (web/scenes/ssao.json) is
-// also read by the server, which ray-traces the reference the SSAO is compared with.
+// also read by the server, which ray-traces the reference the SSAO is compared with
+// (asked for in ssao-reference.js, compared in ssao-statistics.js).
 import { mat4 } from "gl-matrix";
 import { DemoError } from "../core/errors.js";
-import { createFramebuffer, deleteFramebuffer } from "../core/framebuffer.js";
+import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, fetchText, loadProgram } from "../core/program.js";
 import { objectInfo } from "../core/sceneInfo.js";
+import { createReference, deleteReference, referenceInfo, referenceStatus, requestReference } from "./ssao-reference.js";
+import { compareWithReference, statisticsStatus } from "./ssao-statistics.js";
 
 export const SCENE_URL = "/static/scenes/ssao.json";
-export const REFERENCE_URL = "/api/ssao/reference";
-// The server ray-traces at most this many pixels on the longest side (ssao-view.frag
-// stretches it over the view): the default view's reference stays under 30 s.
-export const REFERENCE_MAX_SIDE = 384;
-const REFERENCE_POLL_MS = 400;
 
-const NOISE_SIZE = 4; // the rotation texture's side, and the blur's block
+// The rotation texture's side (ssao.frag tiles it by its textureSize); ssao-blur.frag
+// averages the same 4×4 block.
+const NOISE_SIZE = 4;
 const KERNEL_SEED = 1221;
 const NOISE_SEED = 7;
 const MAX_ERROR_SHOWN = 0.5; // |SSAO − reference| shown white in view=error
@@ -104,36 +104,31 @@ export async function init(gl, { redraw }) {
   const objects = scene.objects.map((object) => ({
     name: object.name, mesh: meshes[object.shape], model: placement(object), material: materialOf(object.material),
   }));
-  const reference = { url: null, status: "idle", progress: 0, texture: gl.createTexture(), pixels: null, stats: null };
-  gl.bindTexture(gl.TEXTURE_2D, reference.texture);
-  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
-  gl.bindTexture(gl.TEXTURE_2D, null);
+  const reference = createReference(gl);
   return {
     scene, light: scene.light, objects, meshes, phong, geometry, lit, occlusion, blur, bufferView, reference, redraw,
     noise: createNoiseTexture(gl),
-    gBuffer: createFramebuffer(gl, { colors: ["RGBA16F", "R32F"] }), // normal, depth
+    gBuffer: createFramebuffer(gl, { colors: [{ format: "RGBA16F" }, { format: "R32F" }] }), // normal, depth
     rawOcclusion: occlusionBuffer(gl),
     blurredOcclusion: occlusionBuffer(gl),
     kernels: new Map(),
   };
 }
 
-// Frees what init made (demo.reload() calls it on the state it replaces). A poll
-// for the reference still in flight checks reference.url after every wait: with
-// none it stops, and never uploads into the deleted texture.
+// Frees what init made (demo.reload() calls it on the state it replaces), and stops
+// asking for the reference.
 export function dispose(gl, state) {
   const { phong, geometry, lit, occlusion, blur, bufferView, meshes, reference } = state;
   [phong, geometry, lit, occlusion, blur, bufferView].forEach(({ program }) => gl.deleteProgram(program));
   Object.values(meshes).forEach((mesh) => deleteMesh(gl, mesh));
-  reference.url = null;
-  gl.deleteTexture(reference.texture);
+  deleteReference(gl, reference);
   gl.deleteTexture(state.noise);
   [state.gBuffer, state.rawOcclusion, state.blurredOcclusion].forEach((target) => deleteFramebuffer(gl, target));
 }
 
 // An R8 occlusion buffer. The canvas reads it with LINEAR filtering: bilinear
 // upsampling when it is half the size; passes 2 and 3 read texel centres, exact.
-const occlusionBuffer = (gl) => createFramebuffer(gl, { colors: ["R8"], depth: false, filter: "LINEAR" });
+const occlusionBuffer = (gl) => createFramebuffer(gl, { colors: [{ format: "R8", filter: "LINEAR" }], depth: null });
 
 function drawObjects(program, objects) {
   for (const object of objects) {
@@ -154,20 +149,11 @@ export function aoSize({ viewport, params }) {
   return [Math.ceil(viewport[2] * scale), Math.ceil(viewport[3] * scale)];
 }
 
-// Into one of SSAO's FBOs, which cover this view only (demo.js scissors to it).
-function bindTarget(gl, target, frame) {
+// A pass into one of SSAO's FBOs, which cover this view only (at aoSize), then back
+// to where demo.js wants the view's image (the canvas, or a buffer view's FBO).
+function drawInto(gl, target, frame, pass) {
   target.resize(...aoSize(frame));
-  gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
-  gl.disable(gl.SCISSOR_TEST);
-  gl.viewport(0, 0, target.width, target.height);
-}
-
-// Back to where demo.js wants the view's image (the canvas, or a buffer view's FBO).
-function bindView(gl, frame) {
-  gl.bindFramebuffer(gl.FRAMEBUFFER, frame.target);
-  gl.enable(gl.SCISSOR_TEST);
-  gl.viewport(...frame.viewport);
-  gl.scissor(...frame.viewport);
+  withTarget(gl, target, frame, pass);
 }
 
 function bindTexture(gl, unit, texture, location) {
@@ -190,10 +176,10 @@ export function draw(gl, state, frame) {
     drawPlain(gl, state, frame); // the course's Phong: a constant ambient
     return;
   }
-  geometryPass(gl, state, frame);
-  occlusionPass(gl, state, frame);
-  const accessibility = params.blur === "off" ? state.rawOcclusion : blurPass(gl, state, frame);
-  bindView(gl, frame);
+  drawInto(gl, state.gBuffer, frame, () => geometryPass(gl, state, frame));
+  drawInto(gl, state.rawOcclusion, frame, () => occlusionPass(gl, state, frame));
+  if (params.blur !== "off") drawInto(gl, state.blurredOcclusion, frame, () => blurPass(gl, state, frame));
+  const accessibility = params.blur === "off" ? state.rawOcclusion : state.blurredOcclusion;
   if (params.view === "final") lightingPass(gl, state, frame, accessibility.color);
   else showBuffer(gl, state, frame, params.view === "ao-raw" ? state.rawOcclusion : accessibility);
 }
@@ -204,7 +190,6 @@ export function draw(gl, state, frame) {
 // COLOR_ATTACHMENT0 (RGBA16F) and the depth −z to COLOR_ATTACHMENT1 (R32F); the
 // depth test needs the FBO's own depth attachment too.
 function geometryPass(gl, state, frame) {
-  bindTarget(gl, state.gBuffer, frame);
   gl.clearColor(0, 0, 0, 0); // both attachments; depth 0: no surface
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.enable(gl.DEPTH_TEST);
@@ -219,7 +204,6 @@ function occlusionPass(gl, state, frame) {
   const { params } = frame;
   const { occlusion: program } = state;
   const u = program.uniforms;
-  bindTarget(gl, state.rawOcclusion, frame);
   gl.disable(gl.DEPTH_TEST);
   gl.useProgram(program.program);
   setPositionUniforms(gl, program, state, frame);
@@ -240,13 +224,11 @@ function occlusionPass(gl, state, frame) {
 function blurPass(gl, state, frame) {
   const { blur: program } = state;
   const u = program.uniforms;
-  bindTarget(gl, state.blurredOcclusion, frame);
   gl.useProgram(program.program);
   setPositionUniforms(gl, program, state, frame);
   bindTexture(gl, 2, state.rawOcclusion.color, u.rawOcclusion);
   gl.uniform1i(u.bilateral, frame.params.blur === "bilateral" ? 1 : 0);
   gl.drawArrays(gl.TRIANGLES, 0, 3);
-  return state.blurredOcclusion;
 }
 // #endregion
 
@@ -276,7 +258,7 @@ function showBuffer(gl, state, frame, accessibility) {
   const { bufferView: program, reference } = state;
   const u = program.uniforms;
   const wantsReference = showsReference(params);
-  if (wantsReference) requestReference(state, frame);
+  if (wantsReference) requestReference(gl, reference, frame, state.redraw);
   const ready = reference.status === "done";
   // Until the reference arrives, these views show the SSAO buffer (the status says so).
   const mode = wantsReference && !ready ? VIEW_MODES["ao-blurred"] : VIEW_MODES[params.view];
@@ -297,128 +279,12 @@ function showBuffer(gl, state, frame, accessibility) {
   gl.activeTexture(gl.TEXTURE0);
   gl.enable(gl.DEPTH_TEST);
   if (params.view === "error" && ready) {
-    reference.stats = compareWithReference(gl, accessibility, state.gBuffer, reference);
-    bindView(gl, frame);
+    reference.stats = compareWithReference(gl, accessibility, state.gBuffer, reference.pixels);
+    frame.bindOutput(); // the comparison read from SSAO's FBOs
   }
 }
 
 const showsReference = (params) => params.view === "ground-truth" || params.view === "error";
-
-// The reference for this view's camera: the server ray-traces it (at most
-// REFERENCE_MAX_SIDE pixels a side) and caches it; we poll until it is there.
-export function referenceRequest(frame) {
-  const [, , width, height] = frame.viewport;
-  const scale = Math.min(1, REFERENCE_MAX_SIDE / Math.max(width, height));
-  const numbers = (matrix) => Array.from(matrix, (value) => Number(value.toFixed(6))).join(",");
-  const query = new URLSearchParams({
-    view: numbers(frame.view), projection: numbers(frame.projection),
-    width: String(Math.max(16, Math.round(width * scale))), height: String(Math.max(16, Math.round(height * scale))),
-    radius: String(frame.params.radius),
-  });
-  return `${REFERENCE_URL}?${query}`;
-}
-
-function requestReference(state, frame) {
-  const url = referenceRequest(frame);
-  const { reference } = state;
-  if (reference.url === url) return;
-  Object.assign(reference, { url, status: "queued", progress: 0, pixels: null, stats: null, detail: "", retryAfter: 0 });
-  pollReference(state, url).catch((error) => {
-    if (reference.url !== url) return;
-    Object.assign(reference, { status: "failed", detail: String(error.message ?? error) });
-    state.redraw();
-  });
-}
-
-const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
-
-async function pollReference(state, url) {
-  const { reference } = state;
-  for (;;) {
-    const response = await fetch(url);
-    const body = await response.json().catch(() => ({ detail: `HTTP ${response.status}` }));
-    if (reference.url !== url) return; // the camera or radius changed meanwhile
-    // 503 with Retry-After: too many references pending on the server. Not a failure:
-    // ask again when it says (Number(null) is 0, so a 503 without the header fails).
-    const retryAfter = response.status === 503 ? Number(response.headers.get("Retry-After")) : 0;
-    if (retryAfter > 0) {
-      Object.assign(reference, { status: "busy", progress: 0, retryAfter });
-      state.redraw();
-      await sleep(1000 * retryAfter);
-      continue;
-    }
-    if (!response.ok) throw new Error(body.detail ?? response.status);
-    if (body.status === "failed") {
-      Object.assign(reference, { status: "failed", detail: body.detail ?? "" });
-      break;
-    }
-    if (body.status === "done") { // "done" here only once the image is on the GPU
-      const image = await fetch(body.image).then((answer) => answer.blob());
-      const bitmap = await createImageBitmap(image, { premultiplyAlpha: "none", colorSpaceConversion: "none" });
-      if (reference.url !== url) return;
-      uploadReference(state, bitmap, body.seconds);
-      break;
-    }
-    Object.assign(reference, { status: body.status, progress: body.progress ?? 0 });
-    state.redraw(); // the progress shows under the canvas
-    await sleep(REFERENCE_POLL_MS);
-  }
-  state.redraw();
-}
-
-function uploadReference(state, bitmap, seconds) {
-  const { reference } = state;
-  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
-  const context = canvas.getContext("2d");
-  context.drawImage(bitmap, 0, 0);
-  const pixels = context.getImageData(0, 0, bitmap.width, bitmap.height);
-  const { gl } = state.objects[0].mesh;
-  gl.bindTexture(gl.TEXTURE_2D, reference.texture);
-  gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, true); // PNG rows go top to bottom, GL's bottom to top
-  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
-  gl.pixelStorei(gl.UNPACK_FLIP_Y_WEBGL, false);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
-  gl.bindTexture(gl.TEXTURE_2D, null);
-  Object.assign(reference, { status: "done", progress: 1, pixels, seconds });
-}
-
-// Mean |SSAO − reference| and their correlation over the pixels where both see a
-// surface, each reference pixel against the SSAO pixel it covers.
-function compareWithReference(gl, accessibility, gBuffer, { pixels }) {
-  const { width, height } = accessibility;
-  const ssao = new Uint8Array(width * height * 4);
-  gl.bindFramebuffer(gl.FRAMEBUFFER, accessibility.framebuffer);
-  gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, ssao);
-  const depth = new Float32Array(width * height * 4);
-  gl.bindFramebuffer(gl.FRAMEBUFFER, gBuffer.framebuffer);
-  gl.readBuffer(gl.COLOR_ATTACHMENT1);
-  gl.readPixels(0, 0, width, height, gl.RGBA, gl.FLOAT, depth);
-  gl.readBuffer(gl.COLOR_ATTACHMENT0);
-  const pairs = [];
-  for (let row = 0; row < pixels.height; row++) {
-    const y = height - 1 - Math.floor(((row + 0.5) * height) / pixels.height); // readPixels rows go bottom to top
-    for (let column = 0; column < pixels.width; column++) {
-      const at = 4 * (row * pixels.width + column);
-      if (pixels.data[at + 3] < 128) continue;
-      const x = Math.floor(((column + 0.5) * width) / pixels.width);
-      if (depth[4 * (y * width + x)] === 0) continue; // SSAO sees background there
-      pairs.push([ssao[4 * (y * width + x)] / 255, pixels.data[at] / 255]);
-    }
-  }
-  return correlate(pairs);
-}
-
-export function correlate(pairs) {
-  const n = pairs.length;
-  const mean = (f) => pairs.reduce((sum, pair) => sum + f(pair), 0) / n;
-  const [ma, mb] = [mean(([a]) => a), mean(([, b]) => b)];
-  const covariance = mean(([a, b]) => (a - ma) * (b - mb));
-  const deviation = Math.sqrt(mean(([a]) => (a - ma) ** 2) * mean(([, b]) => (b - mb) ** 2));
-  return { pixels: n, meanError: mean(([a, b]) => Math.abs(a - b)), correlation: deviation > 0 ? covariance / deviation : 0 };
-}
 
 // One plain pass of the same scene: the course's Phong with a constant ambient.
 export function drawPlain(gl, state, frame) {
@@ -436,7 +302,6 @@ export function views(params) {
 
 export function info(state, frame) {
   const { params } = frame;
-  const { url, status, progress, stats, detail, pixels, seconds, retryAfter } = state.reference;
   return {
     light: { ...state.light },
     background: state.scene.background,
@@ -446,9 +311,7 @@ export function info(state, frame) {
     rotationAngles: rotationAngles(),
     buffers: { normals: "RGBA16F", eyeDepth: "R32F", depthTest: "DEPTH24_STENCIL8", occlusion: "R8", blurred: "R8" },
     // The views that show the reference say how it stands (the others use none).
-    reference: showsReference(params)
-      ? { url, status, progress, detail, seconds, retryAfter, size: pixels ? [pixels.width, pixels.height] : null, ...(stats ?? {}) }
-      : null,
+    reference: showsReference(params) ? referenceInfo(state.reference) : null,
   };
 }
 
@@ -461,17 +324,9 @@ export function formulaValues(params) {
 export function status(params, info, t) {
   const { reference } = info;
   if (!reference) return null;
-  if (reference.status === "failed") return { text: t("ssao.status.failed", { detail: reference.detail }) };
-  if (reference.status === "busy") return { text: t("ssao.status.busy", { seconds: reference.retryAfter }) };
-  if (reference.status !== "done") {
-    return { text: t("ssao.status.computing", { percent: Math.round(100 * reference.progress) }), progress: reference.progress };
-  }
-  if (params.view === "error" && reference.meanError !== undefined) {
-    return { text: t("ssao.status.error", {
-      mean: reference.meanError.toFixed(3), correlation: reference.correlation.toFixed(3), pixels: reference.pixels,
-    }) };
-  }
-  return { text: t("ssao.status.done", { seconds: (reference.seconds ?? 0).toFixed(1), width: reference.size[0], height: reference.size[1] }) };
+  // The statistics exist only for a reference that is there (a new one clears them).
+  if (params.view === "error" && reference.meanError !== undefined) return statisticsStatus(reference, t);
+  return referenceStatus(reference, t);
 }
 
 // What each stage of the pipeline diagram does in the occlusion pass.

@@ -4,9 +4,8 @@
 import { mat4, vec3 } from "gl-matrix";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
+import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
-
-export const BACKGROUND = [0.16, 0.18, 0.22];
 
 export const LIGHT = {
   position: [3.0, 6.0, 4.0],
@@ -18,34 +17,21 @@ export const LIGHT = {
 // The cubes carry the lecture's example, alpha 0.3, 0.5 and 0.7; the crossing panes 0.5.
 export const DEFAULT_ALPHA = { red: 0.3, green: 0.5, blue: 0.7, cyan: 0.5, yellow: 0.5 };
 
-const matte = (r, g, b) => ({
-  ambient: [r, g, b],
-  diffuse: [r, g, b],
-  specular: [0.3, 0.3, 0.3],
-  shininess: 16,
-  alpha: 1,
-});
 const glass = (r, g, b) => ({ ...matte(r, g, b), specular: [0.8, 0.8, 0.8], shininess: 48 });
-
-const place = (translation, scale, degreesY = 0) => {
-  const model = mat4.fromTranslation(mat4.create(), translation);
-  mat4.rotateY(model, model, (degreesY * Math.PI) / 180);
-  return mat4.scale(model, model, scale);
-};
 
 // Transparent objects are listed in an order that is neither back to front nor
 // front to back from the default camera, so sort=none shows its own mistake.
 function buildScene(cube, plane) {
   return [
-    { name: "floor", mesh: plane, model: place([0, 0, 0], [9, 1, 9]),
+    { name: "floor", mesh: plane, model: placed([0, 0, 0], [9, 1, 9]),
       material: { ...matte(0.85, 0.85, 0.8), checkerTint: [0.3, 0.3, 0.32], checkerSize: 1 } },
-    { name: "column", mesh: cube, model: place([-1.2, 1.1, -1.8], [0.7, 2.2, 0.7]), material: matte(0.95, 0.55, 0.15) },
-    { name: "block", mesh: cube, model: place([0.9, 0.4, -1.6], [1.8, 0.8, 0.7]), material: matte(0.9, 0.9, 0.9) },
-    { name: "green", mesh: cube, model: place([-0.5, 0.62, 0.2], [1.2, 1.2, 1.2]), material: glass(0.2, 0.85, 0.3), transparent: true },
-    { name: "blue", mesh: cube, model: place([0.4, 0.62, 1.5], [1.2, 1.2, 1.2]), material: glass(0.2, 0.4, 0.95), transparent: true },
-    { name: "red", mesh: cube, model: place([-1.8, 0.62, -1.1], [1.2, 1.2, 1.2]), material: glass(0.95, 0.2, 0.2), transparent: true },
-    { name: "yellow", mesh: cube, model: place([2.6, 0.8, 0.4], [1.8, 1.4, 0.05], -35), material: glass(0.95, 0.85, 0.1), transparent: true },
-    { name: "cyan", mesh: cube, model: place([2.4, 0.8, 0.2], [1.8, 1.4, 0.05], 40), material: glass(0.1, 0.85, 0.9), transparent: true },
+    { name: "column", mesh: cube, model: placed([-1.2, 1.1, -1.8], [0.7, 2.2, 0.7]), material: matte(0.95, 0.55, 0.15) },
+    { name: "block", mesh: cube, model: placed([0.9, 0.4, -1.6], [1.8, 0.8, 0.7]), material: matte(0.9, 0.9, 0.9) },
+    { name: "green", mesh: cube, model: placed([-0.5, 0.62, 0.2], [1.2, 1.2, 1.2]), material: glass(0.2, 0.85, 0.3), transparent: true },
+    { name: "blue", mesh: cube, model: placed([0.4, 0.62, 1.5], [1.2, 1.2, 1.2]), material: glass(0.2, 0.4, 0.95), transparent: true },
+    { name: "red", mesh: cube, model: placed([-1.8, 0.62, -1.1], [1.2, 1.2, 1.2]), material: glass(0.95, 0.2, 0.2), transparent: true },
+    { name: "yellow", mesh: cube, model: placed([2.6, 0.8, 0.4], [1.8, 1.4, 0.05], { yawDegrees: -35 }), material: glass(0.95, 0.85, 0.1), transparent: true },
+    { name: "cyan", mesh: cube, model: placed([2.4, 0.8, 0.2], [1.8, 1.4, 0.05], { yawDegrees: 40 }), material: glass(0.1, 0.85, 0.9), transparent: true },
   ];
 }
 
@@ -177,6 +163,11 @@ export function info({ objects }, frame) {
     objects: objects.map((object) => objectInfo(object, materialOf(object, frame.params))),
     drawOrder: sortTransparent(transparent, frame.view, frame.params.sort).map((object) => object.name),
   };
+}
+
+// Under the canvas: the order in which the transparent objects are drawn.
+export function status(params, info, t) {
+  return { text: `${t("status.draw-order")} ${info.drawOrder.map((name) => t(`object.${name}`)).join(" → ")}` };
 }
 
 export function formulaValues(params) {

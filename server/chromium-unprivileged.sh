@@ -1,6 +1,6 @@
 #!/bin/sh
 # Chromium as an unprivileged user, started by a Playwright driver that runs as root:
-# tools/browser.py (launch(..., unprivileged=True)) passes this file as the executable,
+# server/browser.py (launch(..., unprivileged=True)) passes this file as the executable,
 # with REALISMO_BROWSER_UID and REALISMO_BROWSER_GID (whom to run as) and
 # REALISMO_CHROMIUM (the real executable) in the environment. Every stage execs, so the
 # browser keeps this process's id, its command line (the grader's marker) and the

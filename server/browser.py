@@ -5,7 +5,7 @@ the system Chromium (CHROMIUM_PATH overrides `shutil.which("chromium")`).
 
 The grader's browser runs students' shaders, so `launch(..., unprivileged=True)`
 keeps it away from root's files: from a root process, Chromium runs as BROWSER_USER
-(through tools/chromium-unprivileged.sh, which drops to it with setpriv) and with its
+(through server/chromium-unprivileged.sh, which drops to it with setpriv) and with its
 own sandbox on. Measured with Debian's Chromium 156 here: the renderers then run in
 new user and PID namespaces under seccomp-bpf (chrome://sandbox: «You are adequately
 sandboxed»); Debian ships no setuid chrome-sandbox, so this needs unprivileged user
