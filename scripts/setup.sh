@@ -27,7 +27,8 @@ fi
 js_stamp=$(stamp package.json package-lock.json)
 if [ "$(cat node_modules/.installed 2>/dev/null)" != "$js_stamp" ]; then
     echo "setup: installing npm dependencies"
-    npm ci --no-audit --no-fund --loglevel=error
+    # swagger-ui-dist depends on @scarf/scarf, whose install script reports downloads: not ours to send.
+    SCARF_ANALYTICS=false npm ci --no-audit --no-fund --loglevel=error
     echo "$js_stamp" > node_modules/.installed
 fi
 
