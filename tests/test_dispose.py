@@ -117,20 +117,24 @@ def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_p
     page.route(re.compile(r"/api/ssao/reference\?"), answer)
     image = encode_png(reference)
     page.route("**/api/ssao/reference/test.png", lambda route: route.fulfill(body=image, content_type="image/png"))
-    demo_page.open("ssao", {"view": "ground-truth"}, fresh=True, **SIZE)
-    page.wait_for_function("() => window.demo.info().reference.status === 'computing'")
-    with page.expect_request(lambda request: "/api/ssao/reference?" in request.url):
-        pass  # the poll's next question, after its pause
-    page.wait_for_function("() => true")  # lets Playwright run the route's handler
-    assert len(held) == 1
-    with page.expect_event("requestfailed", lambda request: "/api/ssao/reference?" in request.url) as failed:
+    questions = []
+
+    def second_question(request) -> bool:  # listened for from before the page loads: no race
+        if "/api/ssao/reference?" in request.url:
+            questions.append(request)
+        return len(questions) == 2
+
+    with page.expect_request(second_question):  # the poll's next question, after its pause
+        demo_page.open("ssao", {"view": "ground-truth"}, fresh=True, **SIZE)
+    with page.expect_event("requestfailed", lambda request: request == questions[1]) as failed:
         reload(demo_page)
     assert "ABORTED" in (failed.value.failure or "").upper()
     released["done"] = True
-    try:
-        held[0].fulfill(status=200, body=json.dumps(done), content_type="application/json")  # the answer, too late
-    except Exception:  # noqa: BLE001 - Playwright may refuse to answer an aborted request: either way it is lost
-        pass
+    for route in held:  # the old question's answer, too late
+        try:
+            route.fulfill(status=200, body=json.dumps(done), content_type="application/json")
+        except Exception:  # noqa: BLE001 - Playwright may refuse to answer an aborted request: lost either way
+            pass
     page.wait_for_function("() => window.demo.info().reference.status === 'done'")
     page.evaluate("() => window.demo.set({})")
     assert demo_page.gl_error() == 0
