@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
 # Idempotent set-up shared by serve.sh, test.sh and bench.sh: a virtual environment
 # with the Python dependencies, the npm front-end libraries and, when asked for
-# (--browser), Debian's Chromium. Each step is skipped when its inputs are unchanged.
+# (--browser), Debian's Chromium and (--postgres) Debian's PostgreSQL, which the tests
+# start on a folder of their own. Each step is skipped when its inputs are unchanged.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 want_browser=0
-[ "${1:-}" = "--browser" ] && want_browser=1
+want_postgres=0
+for option in "$@"; do
+    case "$option" in
+        --browser) want_browser=1 ;;
+        --postgres) want_postgres=1 ;;
+        *) echo "setup: unknown option $option" >&2; exit 2 ;;
+    esac
+done
 
 python_bin=${PYTHON:-python3}
 if [ ! -x .venv/bin/python ]; then
@@ -20,7 +28,7 @@ py_stamp=$(stamp pyproject.toml)
 if [ "$(cat .venv/.installed 2>/dev/null)" != "$py_stamp" ]; then
     echo "setup: installing Python dependencies"
     .venv/bin/python -m pip install --quiet --upgrade pip
-    .venv/bin/python -m pip install --quiet -e ".[test,bench]"
+    .venv/bin/python -m pip install --quiet -e ".[test,bench,postgres]"
     echo "$py_stamp" > .venv/.installed
 fi
 
@@ -47,4 +55,12 @@ if [ "$want_browser" = 1 ] && [ -z "${CHROMIUM_PATH:-}" ] && ! command -v chromi
     [ "$(id -u)" != 0 ] && sudo_cmd="sudo"
     $sudo_cmd apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq chromium >/dev/null
+fi
+
+if [ "$want_postgres" = 1 ] && ! command -v pg_ctl >/dev/null && ! ls /usr/lib/postgresql/*/bin/pg_ctl >/dev/null 2>&1; then
+    echo "setup: installing Debian's postgresql (the tests start their own server; without it they use SQLite only)"
+    sudo_cmd=""
+    [ "$(id -u)" != 0 ] && sudo_cmd="sudo"
+    { $sudo_cmd apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq postgresql >/dev/null; } \
+        || echo "setup: could not install postgresql: the PostgreSQL tests will be skipped" >&2
 fi

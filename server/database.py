@@ -1,0 +1,55 @@
+"""The one SQL database of the site's class data (classes, students, and what issue by
+issue moves in beside them), through SQLAlchemy 2, its schema kept by Alembic.
+
+By default it is SQLite in the data directory (`$REALISMO_DATA/realismo.sqlite3`), in
+WAL mode with `synchronous=FULL`, so that a write the server has acknowledged survives
+a crash. `REALISMO_DATABASE=postgresql+psycopg://user@host:port/name` points it at
+PostgreSQL instead, so that several server processes on several machines share it (the
+`postgres` extra installs the driver). `migrate()` brings either to the newest schema
+(server/migrations/versions/).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from alembic import command
+from alembic.config import Config
+from sqlalchemy import Engine, create_engine, event
+
+from server.storage import data_dir
+
+DATABASE_VARIABLE = "REALISMO_DATABASE"
+SQLITE_FILE = "realismo.sqlite3"
+MIGRATIONS = Path(__file__).with_name("migrations")
+
+
+def database_url() -> str:
+    return os.environ.get(DATABASE_VARIABLE) or f"sqlite:///{data_dir() / SQLITE_FILE}"
+
+
+def create_database_engine(url: str | None = None) -> Engine:
+    url = url or database_url()
+    if not url.startswith("sqlite"):
+        return create_engine(url, pool_pre_ping=True)
+    engine = create_engine(url, connect_args={"timeout": 30})
+
+    @event.listens_for(engine, "connect")
+    def durable_sqlite(connection, _record) -> None:
+        cursor = connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")  # readers never wait for the writer
+        cursor.execute("PRAGMA synchronous=FULL")  # an acknowledged write is on disk
+        cursor.execute("PRAGMA foreign_keys=ON")
+        cursor.close()
+
+    return engine
+
+
+def migrate(engine: Engine) -> None:
+    """The newest schema, from whatever revision the database is at (none: empty)."""
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS))
+    with engine.begin() as connection:
+        config.attributes["connection"] = connection
+        command.upgrade(config, "head")
