@@ -9,7 +9,9 @@ import pytest
 import sqlalchemy as sa
 from sqlalchemy.exc import IntegrityError
 
+from server import classes
 from server.database import create_database_engine, database_url, migrate
+from server.i18n import load_catalog
 from tests import postgres
 
 
@@ -62,16 +64,59 @@ def test_migrating_builds_the_schema_once(engine):
 def test_a_student_has_one_record_per_class_and_goes_with_it(engine):
     migrate(engine)
     now = datetime.now(timezone.utc)
-    classes, students = (sa.Table(name, sa.MetaData(), autoload_with=engine) for name in ("classes", "students"))
+    class_table, student_table = (sa.Table(name, sa.MetaData(), autoload_with=engine) for name in ("classes", "students"))
     with engine.begin() as connection:
         class_id = connection.execute(
-            classes.insert().values(name="VJ1221 grupo A", course_year="2026-2027", join_code="K7MQ2X", created_at=now)
+            class_table.insert().values(name="VJ1221 grupo A", course_year="2026-2027", join_code="K7MQ2X", created_at=now)
         ).inserted_primary_key[0]
-        connection.execute(students.insert().values(class_id=class_id, university_id="al123456", name="Ana",
+        connection.execute(student_table.insert().values(class_id=class_id, university_id="al123456", name="Ana",
                                                     pin_hash="…", joined_at=now))
     with pytest.raises(IntegrityError), engine.begin() as connection:
-        connection.execute(students.insert().values(class_id=class_id, university_id="al123456", name="Otra",
+        connection.execute(student_table.insert().values(class_id=class_id, university_id="al123456", name="Otra",
                                                     pin_hash="…", joined_at=now))
     with engine.begin() as connection:
-        connection.execute(classes.delete().where(classes.c.id == class_id))
-        assert connection.execute(sa.select(sa.func.count()).select_from(students)).scalar() == 0
+        connection.execute(class_table.delete().where(class_table.c.id == class_id))
+        assert connection.execute(sa.select(sa.func.count()).select_from(student_table)).scalar() == 0
+
+
+def test_a_join_code_is_six_characters_nobody_misreads(engine):
+    migrate(engine)
+    codes = {classes.new_join_code() for _ in range(2000)}
+    assert all(len(code) == 6 and not set(code) & set("0O1IL") for code in codes) and len(codes) > 1990
+    class_id = classes.create_class(engine, "VJ1221 grupo A", "2026-2027")
+    with engine.connect() as connection:
+        first = connection.execute(sa.select(classes.classes.c.join_code)).scalar()
+    assert classes.regenerate_code(engine, class_id) != first
+    with pytest.raises(classes.JoinRefused, match="join.unknown-code"):
+        classes.join(engine, first, "al1", "Ana")  # the old code no longer opens the class
+
+
+def test_joining_again_needs_the_pin_shown_the_first_time(engine):
+    migrate(engine)
+    class_id = classes.create_class(engine, "VJ1221 grupo B", "2026-2027")
+    with engine.connect() as connection:
+        code = connection.execute(sa.select(classes.classes.c.join_code)).scalar()
+    first = classes.join(engine, code.lower(), " al123456 ", "Ana García")
+    assert first.pin and len(first.pin) == 6 and first.pin.isdigit() and first.class_id == class_id
+    with pytest.raises(classes.JoinRefused, match="join.pin-needed"):
+        classes.join(engine, code, "al123456", "Someone else")  # typing her ID is not enough
+    wrong = f"{(int(first.pin) + 1) % 10**6:06d}"
+    with pytest.raises(classes.JoinRefused, match="join.wrong-pin"):
+        classes.join(engine, code, "al123456", "Someone else", pin=wrong)
+    again = classes.join(engine, code, "al123456", "Ana García", pin=first.pin)
+    assert again.student_id == first.student_id and again.pin is None
+    with engine.connect() as connection:
+        stored = connection.execute(sa.select(classes.students.c.pin_hash)).scalar()
+    assert first.pin not in stored  # only its salted hash is kept
+    new_pin = classes.reset_pin(engine, first.student_id)
+    with pytest.raises(classes.JoinRefused, match="join.wrong-pin"):
+        classes.join(engine, code, "al123456", "Ana García", pin=first.pin if first.pin != new_pin else wrong)
+    assert classes.join(engine, code, "al123456", "Ana García", pin=new_pin).student_id == first.student_id
+    classes.set_joining(engine, class_id, False)
+    with pytest.raises(classes.JoinRefused, match="join.closed"):
+        classes.join(engine, code, "al999999", "Luis")
+
+
+def test_every_reason_to_refuse_a_join_is_in_the_message_catalog():
+    reasons = {"join.unknown-code", "join.closed", "join.pin-needed", "join.wrong-pin"}
+    assert reasons <= set(load_catalog())
