@@ -41,7 +41,7 @@ from tests.oracle.shadow_mapping import shadow_coordinates, shadow_map, shadow_v
 
 WIDTH, HEIGHT = 240, 180
 PENUMBRA = (0.02, 0.98)  # the ground truth strictly between: the penumbrae
-SHADER = "/static/shaders/shadow-soft.frag"
+SHADER = "/static/shaders/shadow-soft.glsl"
 
 
 def hold_the_reference(page) -> None:
@@ -302,6 +302,37 @@ def test_the_error_view_compares_with_the_servers_reference(demo_page):
     demo_page.assert_clean()
 
 
+SHAPE_BOX = {"cube": (0.5, 0.5, 0.5), "sphere": (0.5, 0.5, 0.5), "plane": (0.5, 0.0, 0.5)}  # in model coordinates
+
+
+@pytest.mark.parametrize("params", [{}, {"lightX": 3.0, "lightY": 8.0, "lightZ": -2.0}, {"light": "directional"}],
+                         ids=["default", "high", "directional"])
+def test_the_blocker_search_stops_at_the_nearest_occluder(demo_page, params):
+    """PCSS searches for blockers up to where the cone from the receiver to the light
+    crosses the depth of the scene's point nearest to the light (info's nearestOccluder),
+    not the near plane: the least depth, along the light's axis, of the objects' boxes'
+    corners. No stored depth is nearer (the whole map, ray-cast here, agrees), and the
+    bound is tight: the map's nearest texel is within 0.15 of it."""
+    demo_page.open("shadow-mapping", {"softness": "pcss", **params}, width=64, height=48)
+    info = demo_page.info()
+    light = info["light"]
+    view = np.asarray(light["view"]).reshape(4, 4).T
+    corners = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    depths = [-(view @ np.asarray(obj["model"]).reshape(4, 4).T @ (corners * (*SHAPE_BOX[obj["shape"]], 1)).T)[2]
+              for obj in info["objects"]]
+    expected = max(min(d.min() for d in depths), light["near"])
+    nearest = info["softness"]["nearestOccluder"]
+    assert nearest == pytest.approx(expected, abs=1e-4)
+    smap = shadow_map(info, size=128)
+    iu, iv = np.meshgrid(np.arange(128), np.arange(128))
+    stored, surface = smap.lookup(iu.ravel(), iv.ravel())
+    seen = linear(stored[surface >= 0], light)
+    assert seen.min() >= nearest - 1e-4
+    assert seen.min() - nearest < 0.15, (seen.min(), nearest)
+    assert nearest > light["near"] + 1.0, "tighter than the near plane, which the frustum fits to the scene's sphere"
+    demo_page.assert_clean()
+
+
 def test_the_pipeline_and_the_formulas_follow_the_softness(demo_page):
     demo_page.open("shadow-mapping", {"softness": "vsm", "bleedReduction": 0})
     diagram = demo_page.page.locator("#pipeline-diagram")
@@ -312,7 +343,7 @@ def test_the_pipeline_and_the_formulas_follow_the_softness(demo_page):
     info = demo_page.info()
     assert info["softness"]["mode"] == "pcss" and info["softness"]["lightSize"] == 1.0
     disc = np.asarray(info["softness"]["filterDisc"])
-    assert disc.shape == (32, 2) and (np.hypot(*disc.T) <= 1).all()
-    spacing = min(np.hypot(*(disc[i] - disc[j])) for i in range(32) for j in range(i))
+    assert disc.shape == (16, 2) and (np.hypot(*disc.T) <= 1).all()
+    spacing = min(np.hypot(*(disc[i] - disc[j])) for i in range(16) for j in range(i))
     assert spacing > 0.15, "a Poisson disc: no two points close together"
     demo_page.assert_clean()

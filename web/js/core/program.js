@@ -115,33 +115,40 @@ export async function loadProgram(gl, vertexUrl, fragmentUrl) {
 }
 
 // A line `// #include "name.glsl"` pulls in that file (next to the shader) when the
-// program loads, so two shaders share one function instead of two copies. #line
-// directives keep the compiler's numbers those of each file: source string 0 is
-// the shader itself and 1, 2, … its includes in order, so an error still names
-// its own file and line.
+// program loads, so two shaders share one function instead of two copies; an
+// included file may include others. #line directives keep the compiler's numbers
+// those of each file: source string 0 is the shader itself and 1, 2, … its includes
+// in the order they are met, so an error still names its own file and line.
 const INCLUDE = /^[ \t]*\/\/ #include "([\w.-]+)"[ \t]*$/;
 
 // An exercise's page puts the student's code in place of one of the lesson's
-// shader files: url → source, used instead of fetching the file.
+// shader files: url → source, used instead of fetching the file (an included one too).
 export const shaderOverrides = new Map();
 
+const shaderText = async (url) => shaderOverrides.get(url) ?? (await fetchText(url));
+
 export async function loadShaderSource(url) {
-  const source = shaderOverrides.get(url) ?? (await fetchText(url));
-  const folder = url.slice(0, url.lastIndexOf("/") + 1);
-  const parts = [{ file: shaderName(url), source }];
-  const lines = source.split("\n");
+  const parts = [];
   const expanded = [];
-  for (const [index, line] of lines.entries()) {
+  await expandIncludes(url, await shaderText(url), parts, expanded);
+  // The newline ends a directive on the last line (a shader may end with an include).
+  return { source: `${expanded.join("\n")}\n`, file: parts[0].file, parts, overridden: shaderOverrides.has(url) };
+}
+
+async function expandIncludes(url, source, parts, expanded) {
+  const string = parts.length;
+  parts.push({ file: shaderName(url), source });
+  const folder = url.slice(0, url.lastIndexOf("/") + 1);
+  for (const [index, line] of source.replace(/\n$/, "").split("\n").entries()) {
     const match = INCLUDE.exec(line);
     if (!match) {
       expanded.push(line);
       continue;
     }
-    const included = await fetchText(folder + match[1]);
-    parts.push({ file: shaderName(folder + match[1]), source: included });
-    expanded.push(`#line 1 ${parts.length - 1}`, included.replace(/\n$/, ""), `#line ${index + 2} 0`);
+    expanded.push(`#line 1 ${parts.length}`);
+    await expandIncludes(folder + match[1], await shaderText(folder + match[1]), parts, expanded);
+    expanded.push(`#line ${index + 2} ${string}`);
   }
-  return { source: expanded.join("\n"), file: parts[0].file, parts, overridden: shaderOverrides.has(url) };
 }
 
 const shaderName = (url) => url.replace(/^\/static\//, "");

@@ -26,12 +26,17 @@ import { objectInfo } from "../core/sceneInfo.js";
 // scene is in the map and no texel is wasted far outside it.
 export const SCENE_URL = "/static/scenes/shadow-mapping.json";
 
+// The shapes whose back faces no camera outside them sees: the camera pass culls them.
+// The open ones (planes: the floor, the board) are seen from both sides.
+const CLOSED_SHAPES = new Set(["cube", "sphere"]);
+// Each shape's box in its own coordinates: the unit cube, flat for the plane (y = 0).
+const SHAPE_BOX = { cube: [0.5, 0.5, 0.5], sphere: [0.5, 0.5, 0.5], plane: [0.5, 0, 0.5] };
 const MARKER_COLOUR = [1.0, 0.9, 0.35];
 const FRUSTUM_COLOUR = [1.0, 0.8, 0.3];
 const MARKER_SCALE = 0.16; // the marker is a sphere of radius 0.08
 
-const BLOCKER_TAPS = 16; // shadow-soft.frag's discs
-const FILTER_TAPS = 32;
+const BLOCKER_TAPS = 8; // shadow-soft.glsl's discs
+const FILTER_TAPS = 16;
 const BLOCKER_SEED = 1705;
 const FILTER_SEED = 2005;
 // VSM's moments are filtered before they are read (the blur, then the bilinear lookup),
@@ -45,6 +50,7 @@ const BLUR_TEXELS = 2;
 const MIN_VARIANCE = 2e-5;
 const MAX_ERROR_SHOWN = 0.5; // |page − reference| shown white in view=error
 const REFERENCE_URL = "/api/shadow-mapping/reference";
+const SOFTNESS_MODES = ["pcf", "pcss", "vsm"]; // shadow-soft-<mode>.frag, one program each
 const REFERENCE_MESSAGES = {
   failed: "shadowmap.status.failed", busy: "shadowmap.status.busy", computing: "shadowmap.status.computing", done: "shadowmap.status.done",
 };
@@ -52,11 +58,11 @@ const REFERENCE_MODES = { visibility: 0, "ground-truth": 1, error: 2 };
 
 export async function init(gl, { redraw }) {
   const fullScreen = "/static/shaders/fullscreen.vert";
-  const [sceneText, plain, lit, soft, depth, moments, blur, flat, mapView, referenceView] = await allPrograms(gl, [
+  const [sceneText, plain, lit, softPcf, softPcss, softVsm, depth, moments, blur, flat, mapView, referenceView] = await allPrograms(gl, [
     fetchText(SCENE_URL),
     loadPhong(gl),
     loadPhong(gl, "/static/shaders/shadow-lit.vert", "/static/shaders/shadow-lit.frag"),
-    loadPhong(gl, "/static/shaders/shadow-lit.vert", "/static/shaders/shadow-soft.frag"),
+    ...SOFTNESS_MODES.map((mode) => loadPhong(gl, "/static/shaders/shadow-lit.vert", `/static/shaders/shadow-soft-${mode}.frag`)),
     loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-depth.frag"),
     loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-moments.frag"),
     loadProgram(gl, fullScreen, "/static/shaders/shadow-moments-blur.frag"),
@@ -67,12 +73,13 @@ export async function init(gl, { redraw }) {
   const scene = JSON.parse(sceneText);
   const meshes = { cube: createMesh(gl, exampleCube), plane: createMesh(gl, examplePlane), sphere: createMesh(gl, exampleSphere) };
   const objects = scene.objects.map((object) => ({
-    name: object.name, mesh: meshes[object.shape], model: placement(object), material: { ...object.material, alpha: 1 },
+    name: object.name, closed: CLOSED_SHAPES.has(object.shape), mesh: meshes[object.shape], model: placement(object),
+    material: { ...object.material, alpha: 1 },
   }));
   const { ambient, diffuse, specular } = scene.light;
   return {
     scene, colours: { ambient, diffuse, specular }, objects, sphere: meshes.sphere, meshes: Object.values(meshes), redraw,
-    plain, lit, soft, depth, moments, blur, flat, mapView, referenceView,
+    plain, lit, soft: { pcf: softPcf, pcss: softPcss, vsm: softVsm }, depth, moments, blur, flat, mapView, referenceView,
     shadow: createShadowMap(gl), frustum: createFrustumLines(gl), variance: createVarianceMaps(gl),
     noise: createNoiseTexture(gl), discs: { blocker: poissonDisc(BLOCKER_TAPS, BLOCKER_SEED), filter: poissonDisc(FILTER_TAPS, FILTER_SEED) },
     visibility: createFramebuffer(gl), reference: createReference(gl),
@@ -83,7 +90,7 @@ export async function init(gl, { redraw }) {
 // asking for the reference.
 export function dispose(gl, state) {
   const { plain, lit, soft, depth, moments, blur, flat, mapView, referenceView, meshes, shadow, frustum, variance } = state;
-  [plain, lit, soft, depth, moments, blur, flat, mapView, referenceView].forEach(({ program }) => gl.deleteProgram(program));
+  [plain, lit, ...Object.values(soft), depth, moments, blur, flat, mapView, referenceView].forEach(({ program }) => gl.deleteProgram(program));
   meshes.forEach((mesh) => deleteMesh(gl, mesh));
   [shadow, variance.moments, variance.blurred, state.visibility].forEach((target) => deleteFramebuffer(gl, target));
   gl.deleteSampler(shadow.viewSampler);
@@ -228,10 +235,11 @@ function drawDepthPass(gl, program, objects, light, params) {
 // #endregion
 
 // #region cameraPass
-// softness=pcf: shadow-lit.frag; pcss and vsm (and every visibility view): shadow-soft.frag.
+// softness=pcf: shadow-lit.frag; pcss and vsm (and every visibility view): shadow-soft-<mode>.frag.
 function drawCameraPass(gl, state, camera, light, params, visibilityOnly = false) {
   const { shadow, objects } = state;
-  const program = params.softness === "pcf" && !visibilityOnly ? state.lit : state.soft;
+  const soft = params.softness !== "pcf" || visibilityOnly;
+  const program = soft ? state.soft[params.softness] : state.lit;
   program.use(camera, { ...state.colours, position: light.position });
   const u = program.uniforms;
   gl.activeTexture(gl.TEXTURE1);
@@ -245,12 +253,18 @@ function drawCameraPass(gl, state, camera, light, params, visibilityOnly = false
   gl.uniform1i(u.directional, params.light === "directional" ? 1 : 0);
   // The view's rotation takes the light's direction to eye space, where Phong works.
   gl.uniform3fv(u.towardsLight, vec3.transformMat3(vec3.create(), light.towardsLight, mat3.fromMat4(mat3.create(), camera.view)));
-  if (program === state.soft) setSoftShadowUniforms(gl, state, light, params, visibilityOnly);
-  for (const object of objects) {
+  if (soft) setSoftShadowUniforms(gl, program.uniforms, state, light, params, visibilityOnly);
+  // Closed objects first, without their back faces; then the open ones (the floor, the
+  // board), whose hidden pixels fail the depth test before the fragment shader runs.
+  gl.cullFace(gl.BACK);
+  for (const object of objects.toSorted((a, b) => b.closed - a.closed)) {
+    if (object.closed) gl.enable(gl.CULL_FACE);
+    else gl.disable(gl.CULL_FACE);
     program.setObject(object.model, object.material);
     drawSolid(object.mesh);
   }
-  if (program === state.soft) unbindSoftShadowTextures(gl);
+  gl.disable(gl.CULL_FACE);
+  if (soft) unbindSoftShadowTextures(gl);
   gl.bindTexture(gl.TEXTURE_2D, null);
   gl.activeTexture(gl.TEXTURE0);
 }
@@ -259,7 +273,7 @@ function drawCameraPass(gl, state, camera, light, params, visibilityOnly = false
 // #region softShadows
 // `count` points of the unit disc, none closer to another than a spacing that
 // shrinks only when darts keep missing (seeded dart throwing): a Poisson disc, even
-// without a grid's rows. Generated once; shadow-soft.frag turns it at every pixel.
+// without a grid's rows. Generated once; shadow-soft.glsl turns it at every pixel.
 export function poissonDisc(count, seed) {
   const next = random(seed);
   const points = [];
@@ -273,16 +287,34 @@ export function poissonDisc(count, seed) {
   return points;
 }
 
+// The depth, along the light's axis, of the scene's point nearest to the light: the
+// least of its objects' boxes' corners (SHAPE_BOX, placed by each model), never before
+// the near plane. No blocker is nearer, so PCSS's search need not reach further than
+// where the cone from the receiver to the light crosses this depth.
+export function nearestOccluder(light, objects) {
+  let nearest = light.far;
+  const corner = vec3.create();
+  for (const { mesh, model } of objects) {
+    const [x, y, z] = SHAPE_BOX[mesh.shape];
+    for (let i = 0; i < 8; i++) {
+      vec3.set(corner, i & 1 ? x : -x, i & 2 ? y : -y, i & 4 ? z : -z);
+      vec3.transformMat4(corner, vec3.transformMat4(corner, corner, model), light.view);
+      nearest = Math.min(nearest, -corner[2]);
+    }
+  }
+  return Math.max(nearest, light.near);
+}
+
 // PCSS's and VSM's uniforms: the square light's side, the map's scale (P_L[0][0] / 2,
-// texture units per world unit at distance 1), the discs and rotations, the moments.
-function setSoftShadowUniforms(gl, state, light, params, visibilityOnly) {
-  const u = state.soft.uniforms;
-  gl.uniform1i(u.softness, { pcf: 0, pcss: 1, vsm: 2 }[params.softness]);
+// texture units per world unit at distance 1), the nearest occluder's depth, the discs
+// and rotations, the moments.
+function setSoftShadowUniforms(gl, u, state, light, params, visibilityOnly) {
   gl.uniform1i(u.visibilityOnly, visibilityOnly ? 1 : 0);
   setLightDepthUniforms(gl, u, light);
   gl.uniform1f(u.lightSize, params.lightSize);
   gl.uniform1f(u.lightDistance, light.distance);
   gl.uniform1f(u.mapScale, light.projection[0] / 2);
+  gl.uniform1f(u.nearestOccluder, nearestOccluder(light, state.objects));
   gl.uniform2fv(u.blockerDisc, state.discs.blocker.flat());
   gl.uniform2fv(u.filterDisc, state.discs.filter.flat());
   gl.uniform1f(u.minVariance, MIN_VARIANCE);
@@ -382,7 +414,7 @@ function blurMoments(gl, state, frame, params) {
 // #endregion
 
 // #region groundTruth
-// view=ground-truth | error: the page's visibility (shadow-soft.frag, visibilityOnly)
+// view=ground-truth | error: the page's visibility (shadow-soft-<mode>.frag, visibilityOnly)
 // into an RGBA8 FBO of the view's size, then one full-screen pass that shows it, the
 // server's reference, or |page − reference|; in view=error the statistics read both.
 function showVisibility(gl, state, frame, light) {
@@ -557,6 +589,7 @@ export function info(state, frame) {
     softness: {
       mode: params.softness,
       lightSize: params.lightSize,
+      nearestOccluder: nearestOccluder(light, state.objects),
       blockerDisc: state.discs.blocker,
       filterDisc: state.discs.filter,
       rotationAngles: rotationAngles(),
