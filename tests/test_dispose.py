@@ -87,6 +87,28 @@ def test_reloading_keeps_the_live_gl_objects_of_one_load(demo_page, slug):
 
 
 @pytest.mark.dirty_page
+@pytest.mark.parametrize(("slug", "params", "programs"), [
+    ("transparency", {"oit": "depth-peeling"}, 3),  # the peel, the layer's composite, the sum over the opaque scene
+    ("shadow-mapping", {"softness": "pcss"}, 1),
+    ("shadow-mapping", {"softness": "vsm"}, 3),  # the camera pass, the moments, the blur
+], ids=["depth-peeling", "pcss", "vsm"])
+def test_what_the_defaults_never_draw_compiles_when_first_drawn(demo_page, slug, params, programs):
+    """The programs of a mode the defaults do not use are compiled the first time it is
+    drawn, not by init: a page that reloads the lesson (an exercise's, a grader's) pays
+    for what it draws. Once compiled they stay, and a reload frees them with the rest."""
+    demo_page.page.add_init_script(COUNT_GL_OBJECTS)
+    demo_page.open(slug, {}, fresh=True, **SIZE)
+    defaults = gl_objects(demo_page)["live"]["Program"]
+    demo_page.set(**params)
+    assert gl_objects(demo_page)["live"]["Program"] == defaults + programs
+    demo_page.set(**params)  # drawn again: nothing new
+    assert gl_objects(demo_page)["live"]["Program"] == defaults + programs
+    reload(demo_page)
+    assert gl_objects(demo_page)["live"]["Program"] == defaults + programs
+    assert demo_page.gl_error() == 0
+
+
+@pytest.mark.dirty_page
 def test_a_reference_arriving_after_reload_leaves_the_freed_texture_alone(demo_page):
     """SSAO's poll for the ray-traced reference, still in flight when its state is
     freed: dispose() aborts the request (the browser reports it failed), so no answer

@@ -1,12 +1,20 @@
 import { mat3, mat4, vec3 } from "gl-matrix";
-import { loadProgram } from "./program.js";
+import { loadProgram, loadProgramOnDemand } from "./program.js";
 
 // The course's Phong program (web/shaders/phong.*) with the per-frame and
 // per-object uniforms it needs. Lessons keep their own GL state calls visible. A
 // lesson whose shaders include phong-vertex.glsl and phong-light.glsl passes its
 // own files and sets its extra uniforms through `uniforms`.
 export async function loadPhong(gl, vertexUrl = "/static/shaders/phong.vert", fragmentUrl = "/static/shaders/phong.frag") {
-  const { program, uniforms: u } = await loadProgram(gl, vertexUrl, fragmentUrl);
+  return phongProgram(gl, await loadProgram(gl, vertexUrl, fragmentUrl));
+}
+
+// The same, compiled when first used (program.js's loadProgramOnDemand): .get() gives it.
+export function loadPhongOnDemand(gl, vertexUrl, fragmentUrl) {
+  return loadProgramOnDemand(gl, vertexUrl, fragmentUrl, (built) => phongProgram(gl, built));
+}
+
+function phongProgram(gl, { program, uniforms: u }) {
   const modelView = mat4.create();
   const normalMatrix = mat3.create();
   let view = mat4.create();

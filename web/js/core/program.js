@@ -114,6 +114,19 @@ export async function loadProgram(gl, vertexUrl, fragmentUrl) {
   return createProgram(gl, vertex, fragment);
 }
 
+// A program whose sources load with the lesson but that compiles the first time it is
+// used: a mode that the defaults never draw costs nothing to a page that reloads the
+// lesson often (an exercise's page after every edit, a grader's for every submission).
+// `build` makes what the lesson uses of { program, uniforms } (loadPhong's wrapper).
+export async function loadProgramOnDemand(gl, vertexUrl, fragmentUrl, build = (built) => built) {
+  const [vertex, fragment] = await Promise.all([loadShaderSource(vertexUrl), loadShaderSource(fragmentUrl)]);
+  let built = null;
+  return {
+    get: () => (built ??= build(createProgram(gl, vertex, fragment))),
+    delete: () => built && gl.deleteProgram(built.program),
+  };
+}
+
 // A line `// #include "name.glsl"` pulls in that file (next to the shader) when the
 // program loads, so two shaders share one function instead of two copies; an
 // included file may include others. #line directives keep the compiler's numbers
@@ -125,7 +138,18 @@ const INCLUDE = /^[ \t]*\/\/ #include "([\w.-]+)"[ \t]*$/;
 // shader files: url → source, used instead of fetching the file (an included one too).
 export const shaderOverrides = new Map();
 
-const shaderText = async (url) => shaderOverrides.get(url) ?? (await fetchText(url));
+// The files themselves are fetched once per page: a lesson's reload (after every edit
+// on an exercise's page, for every submission on a grader's) reads them from here.
+const fetchedShaders = new Map();
+
+const shaderText = async (url) => {
+  if (shaderOverrides.has(url)) return shaderOverrides.get(url);
+  if (!fetchedShaders.has(url)) fetchedShaders.set(url, fetchText(url).catch((error) => {
+    fetchedShaders.delete(url); // a failed fetch is tried again next time
+    throw error;
+  }));
+  return fetchedShaders.get(url);
+};
 
 export async function loadShaderSource(url) {
   const parts = [];

@@ -10,8 +10,8 @@ import { mat3, mat4, vec3 } from "gl-matrix";
 import { DemoError } from "../core/errors.js";
 import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere, POSITION_LOCATION } from "../core/geometry.js";
-import { loadPhong } from "../core/phong.js";
-import { allPrograms, fetchText, loadProgram } from "../core/program.js";
+import { loadPhong, loadPhongOnDemand } from "../core/phong.js";
+import { allPrograms, fetchText, loadProgram, loadProgramOnDemand } from "../core/program.js";
 import { BIAS_MATRIX } from "../core/matrices.js";
 import { createReference, deleteReference, referenceInfo, referenceStatus, referenceUrl, requestReference } from "../core/reference.js";
 import { compareWithReference } from "../core/referenceStatistics.js";
@@ -58,17 +58,19 @@ const REFERENCE_MODES = { visibility: 0, "ground-truth": 1, error: 2 };
 
 export async function init(gl, { redraw }) {
   const fullScreen = "/static/shaders/fullscreen.vert";
-  const [sceneText, plain, lit, softPcf, softPcss, softVsm, depth, moments, blur, flat, mapView, referenceView] = await allPrograms(gl, [
+  // What the defaults draw is compiled now; the soft shadows' programs, VSM's and the
+  // reference views' when first used (.get()).
+  const [sceneText, plain, lit, depth, flat, mapView, softPcf, softPcss, softVsm, moments, blur, referenceView] = await allPrograms(gl, [
     fetchText(SCENE_URL),
     loadPhong(gl),
     loadPhong(gl, "/static/shaders/shadow-lit.vert", "/static/shaders/shadow-lit.frag"),
-    ...SOFTNESS_MODES.map((mode) => loadPhong(gl, "/static/shaders/shadow-lit.vert", `/static/shaders/shadow-soft-${mode}.frag`)),
     loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-depth.frag"),
-    loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-moments.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/shadow-moments-blur.frag"),
     loadProgram(gl, "/static/shaders/shadow-position.vert", "/static/shaders/flat-colour.frag"),
     loadProgram(gl, fullScreen, "/static/shaders/shadow-map-view.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/shadow-reference-view.frag"),
+    ...SOFTNESS_MODES.map((mode) => loadPhongOnDemand(gl, "/static/shaders/shadow-lit.vert", `/static/shaders/shadow-soft-${mode}.frag`)),
+    loadProgramOnDemand(gl, "/static/shaders/shadow-position.vert", "/static/shaders/shadow-moments.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/shadow-moments-blur.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/shadow-reference-view.frag"),
   ]);
   const scene = JSON.parse(sceneText);
   const meshes = { cube: createMesh(gl, exampleCube), plane: createMesh(gl, examplePlane), sphere: createMesh(gl, exampleSphere) };
@@ -90,7 +92,8 @@ export async function init(gl, { redraw }) {
 // asking for the reference.
 export function dispose(gl, state) {
   const { plain, lit, soft, depth, moments, blur, flat, mapView, referenceView, meshes, shadow, frustum, variance } = state;
-  [plain, lit, ...Object.values(soft), depth, moments, blur, flat, mapView, referenceView].forEach(({ program }) => gl.deleteProgram(program));
+  [plain, lit, depth, flat, mapView].forEach(({ program }) => gl.deleteProgram(program));
+  [...Object.values(soft), moments, blur, referenceView].forEach((onDemand) => onDemand.delete());
   meshes.forEach((mesh) => deleteMesh(gl, mesh));
   [shadow, variance.moments, variance.blurred, state.visibility].forEach((target) => deleteFramebuffer(gl, target));
   gl.deleteSampler(shadow.viewSampler);
@@ -239,7 +242,7 @@ function drawDepthPass(gl, program, objects, light, params) {
 function drawCameraPass(gl, state, camera, light, params, visibilityOnly = false) {
   const { shadow, objects } = state;
   const soft = params.softness !== "pcf" || visibilityOnly;
-  const program = soft ? state.soft[params.softness] : state.lit;
+  const program = soft ? state.soft[params.softness].get() : state.lit;
   program.use(camera, { ...state.colours, position: light.position });
   const u = program.uniforms;
   gl.activeTexture(gl.TEXTURE1);
@@ -376,9 +379,10 @@ function momentsPass(gl, state, light, params) {
   gl.clearColor(1, 1, 0, 0);
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.enable(gl.DEPTH_TEST);
-  gl.useProgram(state.moments.program);
-  setLightDepthUniforms(gl, state.moments.uniforms, light);
-  drawDepthPass(gl, state.moments, state.objects, light, params);
+  const moments = state.moments.get();
+  gl.useProgram(moments.program);
+  setLightDepthUniforms(gl, moments.uniforms, light);
+  drawDepthPass(gl, moments, state.objects, light, params);
 }
 
 export function momentsSize(params) {
@@ -392,7 +396,7 @@ export function blurRadius(params) {
 // The separable blur: moments → blurred across, blurred → moments up.
 function blurMoments(gl, state, frame, params) {
   const { moments, blurred } = state.variance;
-  const { blur } = state;
+  const blur = state.blur.get();
   const passes = [["blur-horizontal", moments, blurred, [1, 0]], ["blur-vertical", blurred, moments, [0, 1]]];
   gl.disable(gl.DEPTH_TEST);
   for (const [id, source, target, [x, y]] of passes) {
@@ -419,7 +423,8 @@ function blurMoments(gl, state, frame, params) {
 // server's reference, or |page − reference|; in view=error the statistics read both.
 function showVisibility(gl, state, frame, light) {
   const { params } = frame;
-  const { reference, referenceView: program } = state;
+  const { reference } = state;
+  const program = state.referenceView.get();
   const [, , width, height] = frame.viewport;
   state.visibility.resize(width, height);
   frame.timer.begin("camera-pass");

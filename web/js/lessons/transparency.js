@@ -8,8 +8,8 @@ import { mat4, vec3 } from "gl-matrix";
 import { DemoError } from "../core/errors.js";
 import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/framebuffer.js";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane } from "../core/geometry.js";
-import { loadPhong } from "../core/phong.js";
-import { allPrograms, loadProgram } from "../core/program.js";
+import { loadPhong, loadPhongOnDemand } from "../core/phong.js";
+import { allPrograms, loadProgramOnDemand } from "../core/program.js";
 import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
 
@@ -50,15 +50,16 @@ export const MAX_ERROR_SHOWN = 0.25;
 export async function init(gl, { redraw }) {
   const vertex = "/static/shaders/phong.vert";
   const fullScreen = "/static/shaders/fullscreen.vert";
+  // The lecture's program now; the OIT ones when first used (.get()).
   const [phong, peel, accumulate, revealage, texture, underOpaque, resolve, error] = await allPrograms(gl, [
     loadPhong(gl),
-    loadPhong(gl, vertex, "/static/shaders/oit-peel.frag"),
-    loadPhong(gl, vertex, "/static/shaders/oit-accumulate.frag"),
-    loadPhong(gl, vertex, "/static/shaders/oit-revealage.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/oit-texture.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/oit-under-opaque.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/oit-resolve.frag"),
-    loadProgram(gl, fullScreen, "/static/shaders/oit-error.frag"),
+    loadPhongOnDemand(gl, vertex, "/static/shaders/oit-peel.frag"),
+    loadPhongOnDemand(gl, vertex, "/static/shaders/oit-accumulate.frag"),
+    loadPhongOnDemand(gl, vertex, "/static/shaders/oit-revealage.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/oit-texture.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/oit-under-opaque.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/oit-resolve.frag"),
+    loadProgramOnDemand(gl, fullScreen, "/static/shaders/oit-error.frag"),
   ]);
   const cube = createMesh(gl, exampleCube);
   const plane = createMesh(gl, examplePlane);
@@ -98,7 +99,8 @@ export async function init(gl, { redraw }) {
 // Frees what init made (demo.reload() calls it on the state it replaces).
 export function dispose(gl, state) {
   const { phong, peel, accumulate, revealage, texture, underOpaque, resolve, error } = state;
-  [phong, peel, accumulate, revealage, texture, underOpaque, resolve, error].forEach(({ program }) => gl.deleteProgram(program));
+  gl.deleteProgram(phong.program);
+  [peel, accumulate, revealage, texture, underOpaque, resolve, error].forEach((onDemand) => onDemand.delete());
   state.meshes.forEach((mesh) => deleteMesh(gl, mesh));
   state.layerQueries.forEach((query) => gl.deleteQuery(query));
   state.disposed = true; // a query watch still scheduled stops
@@ -258,7 +260,7 @@ function unbindTextures(gl, units) {
 // blending stage with the factors given: the under operator into the layers'
 // accumulation, or one layer over the background.
 function compositeTexture(gl, state, texture, offset, source, destination) {
-  const { texture: program } = state;
+  const program = state.texture.get();
   gl.disable(gl.DEPTH_TEST);
   gl.enable(gl.BLEND);
   gl.blendFunc(source, destination);
@@ -320,7 +322,7 @@ function drawPeeled(gl, state, frame) {
     compositeTexture(gl, state, targets.peels[(shown - 1) % 2].color, offsetOf(frame), gl.ONE, gl.ONE_MINUS_SRC_ALPHA);
   } else {
     // Premultiplied over, in the shader: C_final = C_acc + (1 − alpha_acc) · C_opaque.
-    const { underOpaque } = state;
+    const underOpaque = state.underOpaque.get();
     gl.useProgram(underOpaque.program);
     bindTexture(gl, 0, targets.under.color, underOpaque.uniforms.layers);
     writeOpaqueScene(gl, state, frame, underOpaque);
@@ -366,7 +368,8 @@ function watchLayers(gl, state, peeled) {
 }
 
 function peelLayer(gl, state, frame, previous) {
-  const { peel, targets } = state;
+  const { targets } = state;
+  const peel = state.peel.get();
   gl.clearColor(0, 0, 0, 0); // alpha 0: no fragment in this layer
   gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
   gl.enable(gl.DEPTH_TEST); // LESS with depth writes: the nearest fragment left
@@ -389,7 +392,8 @@ function drawWeighted(gl, state, frame) {
   // RGBA16F colour attachments are renderable only with EXT_color_buffer_float:
   // without it, say so rather than draw something else.
   if (!state.floatTargets) throw new DemoError("error.extension", { name: "EXT_color_buffer_float" });
-  const { accumulate, revealage, targets, drawBuffersIndexed: indexed } = state;
+  const { targets, drawBuffersIndexed: indexed } = state;
+  const accumulate = state.accumulate.get();
   drawOpaqueScene(gl, state, frame);
   targets.weighted.resize(...sizeOf(frame)); // its depth attachment: the opaque depth, just drawn
   frame.timer.begin("accumulate");
@@ -411,6 +415,7 @@ function drawWeighted(gl, state, frame) {
       frame.timer.begin("revealage");
       gl.drawBuffers([gl.NONE, gl.COLOR_ATTACHMENT1]); // the revealage alone
       gl.blendFunc(gl.ZERO, gl.ONE_MINUS_SRC_COLOR);
+      const revealage = state.revealage.get();
       revealage.use(frame, LIGHT);
       drawGlass(revealage, state.objects, frame.params);
       gl.drawBuffers([gl.COLOR_ATTACHMENT0, gl.COLOR_ATTACHMENT1]);
@@ -426,7 +431,8 @@ function drawWeighted(gl, state, frame) {
 
 // C_final = (1 − revealage) · average colour + revealage · C_opaque, in the shader.
 function resolveWeighted(gl, state, frame) {
-  const { resolve, targets } = state;
+  const { targets } = state;
+  const resolve = state.resolve.get();
   gl.useProgram(resolve.program);
   bindTexture(gl, 0, targets.weighted.colors[0], resolve.uniforms.accumulation);
   bindTexture(gl, 1, targets.weighted.colors[1], resolve.uniforms.revealage);
@@ -438,7 +444,8 @@ function resolveWeighted(gl, state, frame) {
 // view=oit-error: weighted blended and the exact answer (depth peeling with
 // EXACT_PEELS layers) each into an image of its own, then |difference| as heat.
 function drawOitError(gl, state, frame) {
-  const { error: program, targets } = state;
+  const { targets } = state;
+  const program = state.error.get();
   const [width, height] = sizeOf(frame);
   const into = (image, params) => ({
     ...frame,
