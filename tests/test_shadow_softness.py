@@ -16,7 +16,7 @@ camera, light and canvas.
   bound of the moments numpy computes from the exact depths the light sees (the map
   ray-cast through texel centres, the box blur, the bilinear lookup), with the minimum
   variance and the bleed reduction.
-- Mutants (each a one-line change to shadow-soft.frag, loaded in place of the lesson's
+- Mutants (each a one-line change to shadow-soft.glsl, loaded in place of the lesson's
   file): the penumbra's ratio inverted, and VSM without the bleed reduction; each must
   fail the assertions that name it. Two others cannot be told apart in this scene and
   are not tested: VSM without the minimum variance changes one pixel (every surface the
@@ -132,19 +132,19 @@ MUTATE = """async ([old, replacement]) => {
     return window.demo.reload().then(() => true);
 }""" % (SHADER, SHADER)
 
-# Wrong answers, each one line of shadow-soft.frag changed, and the test that rejects it.
+# Wrong answers, each one line of shadow-soft.glsl changed, and the test that rejects it.
 INVERTED_RATIO = ("* lightSize / (directional ? lightDistance : blocker);", "* (directional ? lightDistance : blocker) / lightSize;")
 NO_BLEED_REDUCTION = ("return clamp((pMax - bleedReduction) / (1.0 - bleedReduction), 0.0, 1.0);", "return pMax;")
 
 
 class Mutant:
-    """The lesson drawn with one line of shadow-soft.frag replaced, until the block ends."""
+    """The lesson drawn with one line of shadow-soft.glsl replaced, until the block ends."""
 
     def __init__(self, demo_page, change: tuple[str, str]):
         self.page, self.change = demo_page.page, change
 
     def __enter__(self):
-        assert self.page.evaluate(MUTATE, list(self.change)), f"shadow-soft.frag has no «{self.change[0]}»"
+        assert self.page.evaluate(MUTATE, list(self.change)), f"shadow-soft.glsl has no «{self.change[0]}»"
 
     def __exit__(self, *exc):
         self.page.evaluate(MUTATE, [None, None])

@@ -6,7 +6,7 @@ precision highp float;
 
 const int VISIBILITY = 0, REFERENCE = 1, ERROR = 2;
 uniform int mode;
-uniform sampler2D visibility; // the page's (shadow-soft.frag, visibilityOnly), alpha 0 where it sees no surface
+uniform sampler2D visibility; // the page's (shadow-soft.glsl, visibilityOnly), alpha 0 where it sees no surface
 uniform sampler2D reference;  // RGBA8, flipped on upload; alpha 0 where the ray tracer saw background
 uniform vec4 viewport;        // the view's rectangle in the canvas
 uniform float maxError;
