@@ -25,17 +25,34 @@ def main() -> None:
         from server.app import create_app
         from server.exercises import ExerciseError
         from server.quizzes import QuizError
+        from server.settings import SettingsError, load_settings
     except LessonError as error:  # a lesson's manifest: say which file and field, do not start
         raise SystemExit(f"Realismo visual will not start: {error}") from None
     try:
-        app = create_app(graders=args.graders, site_url=f"http://{host}:{args.port}")
-    except (ExerciseError, QuizError) as error:  # an instructor's folder: say which file and field, do not start
+        settings = load_settings()
+        if "allowed_hosts" not in settings.model_fields_set:  # the address it was told to listen on, too
+            settings = settings.model_copy(update={"allowed_hosts": [*settings.allowed_hosts, *listened_names(args.host)]})
+        app = create_app(graders=args.graders, site_url=f"http://{host}:{args.port}", settings=settings)
+    except (ExerciseError, QuizError, SettingsError) as error:  # say which file and field, or which variable
         raise SystemExit(f"Realismo visual will not start: {error}") from None
     print(f"Realismo visual: http://{args.host}:{args.port}/")
+    if not listened_names(args.host) and "allowed_hosts" not in settings.model_fields_set:
+        for text in both_languages("settings.every-address").values():
+            print(text.format(hosts=", ".join(settings.allowed_hosts)), flush=True)
     if app.state.new_instructor_secret:  # drawn on this first start: only its hash is kept
         for text in both_languages("instructor.login.new-secret").values():
             print(text.format(secret=app.state.new_instructor_secret), flush=True)
-    uvicorn.run(app, host=args.host, port=args.port, log_level="info")
+    # The app itself reads X-Forwarded-For, from REALISMO_TRUSTED_PROXIES only (uvicorn's own
+    # default would believe any process on this machine).
+    uvicorn.run(app, host=args.host, port=args.port, log_level="info", proxy_headers=False)
+
+
+def listened_names(host: str) -> list[str]:
+    """The names a browser reaches `--host` by: the address itself, unless it is every address
+    (0.0.0.0: then only REALISMO_ALLOWED_HOSTS says which names are the site's)."""
+    if host in ("0.0.0.0", "::", ""):
+        return []
+    return [host, f"[{host}]"] if ":" in host else [host]
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Retention of the data directory (`$REALISMO_DATA`, default `<repo>/data/`) and backups of
 the database, for instructors.
 
-    python -m server.admin prune --older-than DAYS [--dry-run]
+    python -m server.admin prune [--older-than DAYS] [--dry-run]
     python -m server.admin usage
     python -m server.admin backup FILE
     python -m server.admin restore FILE
@@ -15,6 +15,10 @@ then says so (`images` 0, `pruned_at`), so the status route stops naming images 
 gone and the pages show the scores alone. The layout is the grading queue's
 (server/grading/queue.py).
 
+`prune` also deletes every anonymous submission (no student's: nobody's grade) older than
+REALISMO_ANONYMOUS_DAYS (7) with its gradings and images, as the server itself does once a
+day (`prune_anonymous`, started by server/submissions.py).
+
 Nothing else is pruned: the exercise references and the SSAO cache are keyed by content,
 so deleting them costs only rendering again, and the queue is the server's.
 
@@ -25,12 +29,16 @@ secret (its hash in the database) with a new one, printed once.
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import os
+import shutil
 import sys
+import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path, PurePath
 
 import sqlalchemy as sa
@@ -39,12 +47,15 @@ from sqlalchemy import Engine, make_url
 from server.backup import BackupFailed, backup, restore
 from server.database import DATABASE_VARIABLE, SQLITE_FILE, create_database_engine, database_url, migrate
 from server.i18n import both_languages
-from server.sessions import INSTRUCTOR_SECRET_VARIABLE, replace_instructor_secret
+from server.sessions import replace_instructor_secret
+from server.settings import SettingsError, load_settings
 from server.storage import data_dir
-from server.submission_store import utc
-from server.tables import gradings
+from server.clock import utc
+from server.tables import gradings, submissions
 
 SECONDS_PER_DAY = 86400.0
+DELETED_AT_ONCE = 500  # submissions per statement: a long IN list stays within both engines' limits
+logger = logging.getLogger(__name__)
 # The kinds `usage` reports, in its order: key → label (Spanish / English).
 KINDS = {
     "database": "base de datos / database (realismo.sqlite3*)",
@@ -126,6 +137,54 @@ def prune(data: Path, older_than_days: float, dry_run: bool = False, now: float 
     return removed
 
 
+def prune_anonymous(engine: Engine, data: Path, older_than_days: float, now: datetime,
+                    dry_run: bool = False) -> dict[str, Tally]:
+    """Deletes every anonymous submission sent more than `older_than_days` days before `now`,
+    its gradings (the database's cascade) and their images; returns, per submission, the
+    images removed (or, with `dry_run`, that would be)."""
+    cutoff = now - timedelta(days=older_than_days)
+    old = sa.select(submissions.c.id).where(submissions.c.student_id.is_(None), submissions.c.submitted_at < cutoff)
+    with engine.connect() as connection:
+        found = connection.execute(sa.select(gradings.c.submission_id, gradings.c.id)
+                                   .where(gradings.c.submission_id.in_(old))).all()
+        removed = {submission_id: Tally() for submission_id in connection.execute(old).scalars()}
+    folders = [(submission_id, data / "results" / grading_id) for submission_id, grading_id in found]
+    for submission_id, folder in folders:
+        for png in folder.glob("*.png") if folder.is_dir() else []:
+            removed[submission_id].add(png.stat().st_size)
+    if dry_run:
+        return removed
+    ids = list(removed)
+    for start in range(0, len(ids), DELETED_AT_ONCE):  # the rows first: no answer names an image that is gone
+        with engine.begin() as connection:
+            connection.execute(submissions.delete().where(submissions.c.id.in_(ids[start:start + DELETED_AT_ONCE])))
+    for _, folder in folders:
+        shutil.rmtree(folder, ignore_errors=True)
+    return removed
+
+
+def prune_anonymous_daily(engine: Engine, data: Path, older_than_days: float, clock: Callable[[], datetime],
+                          stop: threading.Event) -> threading.Thread:
+    """prune_anonymous now (before this returns: a server starting after a week away starts
+    clean) and then once a day, in a thread of the server's, until `stop` is set."""
+    def prune_once() -> None:
+        try:
+            removed = prune_anonymous(engine, data, older_than_days, clock())
+            if removed:
+                logger.info("pruned %d anonymous submissions older than %g days", len(removed), older_than_days)
+        except Exception:  # a database unreachable for a moment: tomorrow's run tries again
+            logger.exception("pruning the anonymous submissions failed")
+
+    def prune_until_stopped() -> None:
+        while not stop.wait(SECONDS_PER_DAY):
+            prune_once()
+
+    prune_once()
+    thread = threading.Thread(target=prune_until_stopped, name="anonymous-prune", daemon=True)
+    thread.start()
+    return thread
+
+
 def kind_of(relative: PurePath) -> str:
     """Which of KINDS a file is, from its path inside the data directory."""
     top = relative.parts[0]
@@ -176,6 +235,14 @@ def _print_prune(data: Path, removed: dict[str, Tally], dry_run: bool) -> None:
     print(f"{verb}: {files} PNG, {len(removed)} resultados / results, {human(size)} ({size} bytes) en / in {data}")
 
 
+def _print_anonymous(data: Path, removed: dict[str, Tally], days: float, dry_run: bool) -> None:
+    files = sum(tally.files for tally in removed.values())
+    size = sum(tally.bytes for tally in removed.values())
+    verb = "Se borrarían / Would remove" if dry_run else "Borradas / Removed"
+    print(f"{verb}: {len(removed)} entregas anónimas de hace más de {days:g} días / anonymous submissions older than "
+          f"{days:g} days, {files} PNG, {human(size)} ({size} bytes) en / in {data}")
+
+
 def _print_usage(data: Path, tallies: dict[str, Tally]) -> None:
     missing = "" if data.is_dir() else " (no existe / does not exist)"
     print(f"{data}{missing}")
@@ -206,8 +273,10 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     pruning = commands.add_parser("prune", help="borra las imágenes de los resultados antiguos, conserva las notas / "
                                                 "removes old results' images, keeps their scores")
-    pruning.add_argument("--older-than", type=_days, required=True, metavar="DAYS",
-                         help="resultados corregidos hace más de DAYS días / results graded more than DAYS days ago")
+    pruning.add_argument("--older-than", type=_days, metavar="DAYS",
+                         help="las imágenes de los resultados corregidos hace más de DAYS días / the images of "
+                              "results graded more than DAYS days ago (sin él, solo las entregas anónimas / without "
+                              "it, only the anonymous submissions)")
     pruning.add_argument("--dry-run", action="store_true", help="solo lo dice, no borra nada / only says, deletes nothing")
     commands.add_parser("usage", help="tamaño del directorio de datos por tipo / the data directory's size by kind")
     saving = commands.add_parser("backup", help="copia coherente de la base de datos, con el sitio en marcha / "
@@ -228,11 +297,26 @@ def main(argv: list[str] | None = None) -> int:
         engine.dispose()
         for text in both_languages("instructor.login.new-secret").values():
             print(text.format(secret=secret))
-        if os.environ.get(INSTRUCTOR_SECRET_VARIABLE):
-            print(f"{INSTRUCTOR_SECRET_VARIABLE} está definida y manda sobre esta / is set, and wins over this one")
+        try:
+            configured = load_settings().instructor_secret is not None
+        except SettingsError as invalid:
+            print(invalid, file=sys.stderr)
+            configured = True
+        if configured:
+            print("REALISMO_INSTRUCTOR_SECRET está definida y manda sobre esta / is set, and wins over this one")
         return 0
     if args.command == "prune":
-        _print_prune(data, prune(data, args.older_than, args.dry_run), args.dry_run)
+        try:
+            days = load_settings().anonymous_days
+        except SettingsError as invalid:
+            print(invalid, file=sys.stderr)
+            return 2
+        engine = _database(data)
+        anonymous = prune_anonymous(engine, data, days, datetime.now(timezone.utc), args.dry_run)
+        engine.dispose()
+        _print_anonymous(data, anonymous, days, args.dry_run)
+        if args.older_than is not None:
+            _print_prune(data, prune(data, args.older_than, args.dry_run), args.dry_run)
     else:
         _print_usage(data, usage(data))
     return 0

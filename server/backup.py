@@ -1,7 +1,9 @@
 """Backups of the one database (server/database.py), taken while the site runs.
 
 `backup` writes a consistent copy to FILE: SQLite's backup API, or `pg_dump
---format=custom` for PostgreSQL (Debian's `postgresql-client`). `restore` refuses a FILE
+--format=custom` for PostgreSQL (Debian's `postgresql-client`). FILE is readable by its
+owner only (0600): it holds the key that signs every session, the instructor secret's hash
+and the students' PIN hashes. `restore` refuses a FILE
 that is not a backup of this site's database, and otherwise brings the database back to
 it (the running server sees it) and migrates it to the newest schema.
 `python -m server.admin backup|restore FILE` runs them.
@@ -69,6 +71,7 @@ def _replacing(file: Path) -> Iterator[Path]:
     a backup that fails leaves whatever was under that name before."""
     file.parent.mkdir(parents=True, exist_ok=True)
     temporary = file.with_name(f"{file.name}.{uuid.uuid4().hex}.tmp")
+    os.close(os.open(temporary, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))  # the copy writes into it, as it is
     try:
         yield temporary
         with temporary.open("rb") as written:

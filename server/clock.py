@@ -10,3 +10,8 @@ Clock = Callable[[], datetime]  # an aware datetime in UTC
 
 def system_clock() -> datetime:
     return datetime.now(timezone.utc)
+
+
+def utc(moment: datetime) -> datetime:
+    """A time read back from the database: SQLite gives back naive datetimes, stored in UTC."""
+    return moment if moment.tzinfo else moment.replace(tzinfo=timezone.utc)

@@ -26,6 +26,12 @@ MIGRATIONS = Path(__file__).with_name("migrations")
 MIGRATION_LOCK = 0x5245414C  # "REAL": any constant that no other program on the database uses
 
 
+def storable(text: str) -> bool:
+    """Whether the database can keep `text`: PostgreSQL's text cannot hold U+0000 (SQLite's
+    can, so one engine must not accept what the other refuses)."""
+    return "\x00" not in text
+
+
 def database_url() -> str:
     return os.environ.get(DATABASE_VARIABLE) or f"sqlite:///{data_dir() / SQLITE_FILE}"
 

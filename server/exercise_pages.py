@@ -80,7 +80,7 @@ def exercise_page(request: Request, exercise_id: str) -> HTMLResponse:
         return not_found(request, "notfound.exercise", id=exercise_id)
     context = page_context(request, exercise=exercise, demo=DEMOS_BY_SLUG[exercise.lesson])
     public = {"id": exercise.id, "shader": exercise.shader, "starter": exercise.starter_source(),
-              "configs": list(exercise.configs), "size": list(exercise.size), "hiddenSize": list(exercise.hidden.size),
+              "configs": list(exercise.configs), "size": list(exercise.size),
               "uniforms": exercise.uniforms(), "passMark": exercise.pass_mark}
     student = _student_data(request, exercise)
     context["page_data"] = page_data(DEMOS_BY_SLUG[exercise.lesson], context["lang"], SERVER_MESSAGES,

@@ -20,11 +20,16 @@ from zoneinfo import ZoneInfo
 import sqlalchemy as sa
 from sqlalchemy import Connection, Engine
 
-from server.submission_store import utc
+from server.clock import utc
 from server.tables import exercise_settings, students, submissions
 
 LATE_POLICIES = ("accept-marked", "accept-penalty", "refuse")
 COURSE_TIME_ZONE = ZoneInfo("Europe/Madrid")
+MAX_ATTEMPTS = 1000
+# Every time an instructor may set, on the course's clock: far from the ends of what a
+# datetime (and a database) holds.
+EARLIEST = datetime(2000, 1, 1, tzinfo=COURSE_TIME_ZONE)
+LATEST = datetime(2100, 12, 31, 23, 59, 59, tzinfo=COURSE_TIME_ZONE)
 
 
 @dataclass(frozen=True)
@@ -41,11 +46,13 @@ class ExerciseSettings:
             raise ValueError(f"late_policy must be one of {', '.join(LATE_POLICIES)}, not {self.late_policy!r}")
         if not 0 <= self.penalty_percent <= 100:
             raise ValueError(f"penalty_percent must be 0 to 100, not {self.penalty_percent}")
-        if self.max_attempts is not None and self.max_attempts < 1:
-            raise ValueError(f"max_attempts must be 1 or more (or none), not {self.max_attempts}")
+        if self.max_attempts is not None and not 1 <= self.max_attempts <= MAX_ATTEMPTS:
+            raise ValueError(f"max_attempts must be 1 to {MAX_ATTEMPTS} (or none), not {self.max_attempts}")
         for moment in (self.opens_at, self.deadline):
             if moment is not None and moment.tzinfo is None:
                 raise ValueError("opening and deadline times must carry their time zone")
+            if moment is not None and not EARLIEST <= moment <= LATEST:
+                raise ValueError(f"times must fall between {EARLIEST:%Y} and {LATEST:%Y}, not {moment:%Y-%m-%d}")
 
 
 class SubmissionRefused(Exception):

@@ -42,6 +42,7 @@ MIN_RIGHT_ANSWERS = 2
 # (or how it differs from the solution and still is right): `check` prints it.
 VERDICT_LINE = {"wrong": re.compile(r"^// Wrong: (.+)$", re.M), "right": re.compile(r"^// Right: (.+)$", re.M)}
 GRADING_SIZES = range(64, 513)
+DEFAULT_HIDDEN_DRAWS = 2  # a grading's hidden configurations, unless [[hidden.draw]] tables say otherwise
 KINDS = ("guided", "open")  # an open exercise's answer must be nowhere the site serves (server/secrecy.py)
 DEFAULT_POINTS = 10  # the Spanish university's scale: a grade out of 10
 IDENTIFIER = re.compile(r"[A-Za-z_]\w*")
@@ -64,17 +65,23 @@ class ExerciseError(ValueError):
 @dataclass(frozen=True)
 class Hidden:
     """Ranges of lesson parameters (a number's or int's (low, high), a choice's options)
-    and a canvas size: each grading draws one configuration from them, seeded by the
-    submission's id, so that its parameters are not known before the submission."""
+    and canvas sizes: each grading draws one configuration for each of `draws` (each draw's
+    ranges: the [hidden] table's, with its [[hidden.draw]] table's in place of some), at
+    one of the sizes, seeded by the submission's id, so that they are not known before the
+    submission. Together the draws hold every value the listed configurations show
+    (checked when the exercise is loaded), and the sizes include larger ones than the
+    listed and other shapes, so that no answer fitted to what the page shows meets only
+    what it fitted. A draw of its own aims where a mistake shows (the stencil method's
+    scene, for a clip tested on the wrong point), which random draws may seldom meet."""
 
-    ranges: dict[str, tuple]
+    draws: tuple[dict[str, tuple], ...]
     params: dict[str, Param]
-    size: tuple[int, int]
+    sizes: tuple[tuple[int, int], ...]
 
-    def draw(self, seed: str) -> dict[str, Any]:
+    def draw(self, seed: str, index: int = 0) -> tuple[dict[str, Any], tuple[int, int]]:
         generator = random.Random(hashlib.sha256(seed.encode()).digest())
         config: dict[str, Any] = {}
-        for name, bounds in sorted(self.ranges.items()):
+        for name, bounds in sorted(self.draws[index].items()):
             param = self.params[name]
             if param.type in ("number", "int"):
                 steps = round((bounds[1] - bounds[0]) / param.step)
@@ -82,7 +89,20 @@ class Hidden:
                 config[name] = int(round(value)) if param.type == "int" else round(value, 6)
             else:
                 config[name] = generator.choice(bounds)
-        return config
+        return config, generator.choice(self.sizes)
+
+    def covers(self, name: str, value: Any) -> bool:
+        """Whether some draw may give `name` the value `value`."""
+        for ranges in self.draws:
+            bounds = ranges.get(name)
+            if bounds is None:
+                continue
+            if self.params[name].type in ("number", "int"):
+                if bounds[0] - 1e-9 <= value <= bounds[1] + 1e-9:
+                    return True
+            elif value in bounds:
+                return True
+        return False
 
 
 @dataclass(frozen=True)
@@ -118,8 +138,9 @@ class Exercise:
         """As web/js/core/exerciseUniforms.js's exerciseUniforms takes them."""
         return {"lesson": list(self.lesson_uniforms), "given": dict(self.given_uniforms)}
 
-    def hidden_config(self, seed: str) -> dict[str, Any]:
-        return self.hidden.draw(seed)
+    def hidden_draw(self, seed: str, index: int = 0) -> tuple[dict[str, Any], tuple[int, int]]:
+        """The hidden draw `index`'s configuration and canvas size for `seed`."""
+        return self.hidden.draw(seed, index)
 
 
 def _languages(path: Path, data: dict, field: str) -> dict[str, str]:
@@ -213,16 +234,45 @@ def _uniforms(path: Path, data: dict, starter: Path, shader: str) -> tuple[tuple
     return tuple(lesson), dict(given)
 
 
-def _hidden(path: Path, data: dict, lesson: str) -> Hidden:
+def _hidden(path: Path, data: dict, lesson: str, size: tuple[int, int], configs: tuple[dict, ...]) -> Hidden:
     table = data.get("hidden")
     if not isinstance(table, dict):
-        raise ExerciseError(path, "hidden", "needs a [hidden] table: the random configuration's ranges and size")
+        raise ExerciseError(path, "hidden", "needs a [hidden] table: the random configurations' ranges and sizes")
     table = dict(table)
-    size = _size(path, "hidden.size", table.pop("size", None))
+    sizes = table.pop("sizes", None)
+    if not isinstance(sizes, list) or len(sizes) < 2:
+        raise ExerciseError(path, "hidden.sizes", f"must list two canvas sizes or more, not {sizes!r}")
+    sizes = tuple(_size(path, f"hidden.sizes[{index}]", value) for index, value in enumerate(sizes, start=1))
+    if not any(width > size[0] and height > size[1] for width, height in sizes):
+        raise ExerciseError(path, "hidden.sizes", f"needs a size larger than «size» ({size[0]}×{size[1]}) both ways")
+    if not any(width * size[1] != height * size[0] for width, height in sizes):
+        raise ExerciseError(path, "hidden.sizes", f"needs a size of another shape than «size» ({size[0]}×{size[1]})")
     params = {param.name: param for param in DEMOS_BY_SLUG[lesson].params}
+    own = table.pop("draw", [{}] * DEFAULT_HIDDEN_DRAWS)
+    if not isinstance(own, list) or len(own) < 2 or not all(isinstance(draw, dict) for draw in own):
+        raise ExerciseError(path, "hidden.draw", "must be two [[hidden.draw]] tables or more (or none: two draws)")
+    ranges = _ranges(path, "hidden", table, params, lesson)
+    if not ranges:
+        raise ExerciseError(path, "hidden", "must give the range of at least one parameter")
+    draws = tuple({**ranges, **_ranges(path, f"hidden.draw[{index}]", draw, params, lesson)}
+                  for index, draw in enumerate(own, start=1))
+    hidden = Hidden(draws=draws, params=params, sizes=sizes)
+    # Every value the listed configurations show: those they set, and the default of a
+    # parameter that others set.
+    varied = {name for config in configs for name in config}
+    for index, config in enumerate(configs, start=1):
+        for name in sorted(varied):
+            value = config.get(name, params[name].default)
+            if not hidden.covers(name, value):
+                raise ExerciseError(path, f"hidden.{name}", f"must hold configs[{index}]'s {name} = {value!r}: the "
+                                                           "hidden draws cover every value the listed ones show")
+    return hidden
+
+
+def _ranges(path: Path, where: str, table: dict, params: dict[str, Param], lesson: str) -> dict[str, tuple]:
     ranges: dict[str, tuple] = {}
     for name, bounds in table.items():
-        field = f"hidden.{name}"
+        field = f"{where}.{name}"
         param = params.get(name)
         if param is None or name in ("width", "height"):
             raise ExerciseError(path, field, f"is not a parameter of the lesson «{lesson}» the grader may set")
@@ -233,9 +283,7 @@ def _hidden(path: Path, data: dict, lesson: str) -> Hidden:
             if steps <= 0 or abs(steps - round(steps)) > 1e-6:
                 raise ExerciseError(path, field, f"must be [low, high], a whole number of steps ({param.step}) apart")
         ranges[name] = tuple(bounds)
-    if not ranges:
-        raise ExerciseError(path, "hidden", "must give the range of at least one parameter")
-    return Hidden(ranges=ranges, params=params, size=size)
+    return ranges
 
 
 def _size(path: Path, field: str, size: Any) -> tuple[int, int]:
@@ -278,9 +326,8 @@ def load_exercise(folder: Path) -> Exercise:
     if not isinstance(points, (int, float)) or isinstance(points, bool) or not 0 < points <= 100:
         raise ExerciseError(path, "points", f"must be a number of points above 0 and at most 100, not {points!r}")
     size = _size(path, "size", data.get("size", [256, 256]))
-    hidden = _hidden(path, data, lesson)
-    if hidden.size == size:
-        raise ExerciseError(path, "hidden.size", "must differ from «size»: the second size is a test of its own")
+    configs = _configs(path, data, lesson)
+    hidden = _hidden(path, data, lesson, size, configs)
     lesson_uniforms, given_uniforms = _uniforms(path, data, starter, shader)
     kind = data.get("kind")
     if kind not in KINDS:
@@ -297,7 +344,7 @@ def load_exercise(folder: Path) -> Exercise:
         solution=solution,
         wrong=_answers(path, folder, data, "wrong", MIN_WRONG_ANSWERS, suffix),
         right=_answers(path, folder, data, "right", MIN_RIGHT_ANSWERS, suffix),
-        configs=_configs(path, data, lesson),
+        configs=configs,
         pass_mark=pass_mark,
         points=float(points),
         size=size,

@@ -12,7 +12,8 @@ from datetime import datetime, timedelta
 import sqlalchemy as sa
 from sqlalchemy import Engine
 
-from server.submission_store import Grading, Submission, grading_from_row, submission_from_row, utc
+from server.clock import utc
+from server.submission_store import Grading, Submission, grading_from_row, submission_from_row
 from server.tables import gradings, students, submissions
 
 SCORE_BINS = 10  # the distribution's bars: 0–9, 10–19, …, 90–100
@@ -33,7 +34,8 @@ class Cell:
 @dataclass(frozen=True)
 class StudentRow:
     id: int
-    university_id: str
+    university_id: str  # as compared (server/identities.py)
+    typed_university_id: str  # as the student typed it
     name: str
     email: str | None
     cells: dict[str, Cell]
@@ -64,7 +66,8 @@ def class_table(engine: Engine, class_id: int) -> list[StudentRow]:
             scores = [after_penalty(latest[s.id].score, s.penalty_percent) for s in attempts if s.id in latest]
             last = max(attempts, key=lambda s: s.submitted_at)
             cells[exercise_id] = Cell(max(scores, default=None), len(attempts), last.submitted_at, last.late)
-        rows.append(StudentRow(student.id, student.university_id, student.name, student.email, cells))
+        rows.append(StudentRow(student.id, student.university_id, student.typed_university_id, student.name,
+                               student.email, cells))
     return rows
 
 

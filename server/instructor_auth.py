@@ -1,26 +1,32 @@
-"""The instructor's sign-in (/instructor/login, /instructor/logout) and the dependencies
-that the instructor's routes declare: `require_instructor_page` (an HTML page: without a
-session, to the sign-in form and back), `require_instructor_api` (JSON: 401) and
-`require_instructor_csrf` (a route that changes something: the session's token, from the
-form's `csrf` field or the `X-CSRF-Token` header)."""
+"""The instructor's sign-in (/instructor/login, /instructor/logout, /instructor/sessions/end)
+and the dependencies that the instructor's routes declare: `require_instructor_page` (an
+HTML page: without a session, to the sign-in form and back), `require_instructor_api`
+(JSON: 401) and `require_instructor_csrf` (a route that changes something: the session's
+token, from the form's `csrf` field or the `X-CSRF-Token` header).
+
+A wrong secret is answered late, later with each wrong one from the address
+(SECRET_BY_ADDRESS, in the database), but the right secret is never refused nor held back:
+no student can lock the instructor out. The secret itself is too long to guess
+(REALISMO_INSTRUCTOR_SECRET has 16 characters at least; a drawn one, 24).
+"""
 
 from __future__ import annotations
 
-import time
-from collections import deque
+import asyncio
 from urllib.parse import urlencode
 
-from fastapi import APIRouter, Form, HTTPException, Request
+from fastapi import APIRouter, Depends, Form, HTTPException, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 
+from server.classes import on_sign_in_thread
 from server.csrf import CSRF_FIELD, CSRF_HEADER, anonymous_form_page, check_csrf, csrf_refused
 from server.i18n import both_languages
-from server.sessions import end_sessions, instructor_secret_matches, instructor_session, start_instructor_session
+from server.sessions import (INSTRUCTOR_COOKIE, end_instructor_sessions, end_sessions, instructor_secret_matches, instructor_session,
+                             start_instructor_session)
+from server.throttles import SECRET_BY_ADDRESS, address_of
 
 LOGIN_PATH = "/instructor/login"
 HOME_PATH = "/instructor"
-MAX_FAILURES = 10
-FAILURE_WINDOW_SECONDS = 600
 MAX_SECRET_LENGTH = 200  # longer is wrong anyway: not worth hashing
 MAX_NEXT_LENGTH = 2000
 
@@ -76,35 +82,8 @@ def local_next(value: str | None) -> str:
     return HOME_PATH
 
 
-class FailedSignIns:
-    """Wrong secrets per address over the last FAILURE_WINDOW_SECONDS, in this process's
-    memory: MAX_FAILURES of them and that address waits, which makes guessing hopeless."""
-
-    def __init__(self) -> None:
-        self._times: dict[str, deque[float]] = {}
-
-    def seconds_to_wait(self, address: str) -> int:
-        times = self._recent(address)
-        if len(times) < MAX_FAILURES:
-            return 0
-        return int(times[0] + FAILURE_WINDOW_SECONDS - time.monotonic()) + 1
-
-    def record(self, address: str) -> None:
-        self._recent(address).append(time.monotonic())
-        for other in [other for other, times in self._times.items() if not times]:
-            del self._times[other]  # addresses whose failures are all old
-
-    def _recent(self, address: str) -> deque[float]:
-        times = self._times.setdefault(address, deque())
-        while times and times[0] < time.monotonic() - FAILURE_WINDOW_SECONDS:
-            times.popleft()
-        return times
-
-
 def create_router() -> APIRouter:
-    """The sign-in routes, with a count of failures of their own (one per app)."""
     router = APIRouter()
-    failures = FailedSignIns()
 
     def login_form(request: Request, next_path: str, status_code: int = 200, message_key: str | None = None,
                    **message_values) -> HTMLResponse:
@@ -118,17 +97,17 @@ def create_router() -> APIRouter:
         return login_form(request, local_next(next))
 
     @router.post(LOGIN_PATH, response_class=HTMLResponse)
-    def login(request: Request, secret: str = Form(""), csrf: str = Form(""), next: str = Form(HOME_PATH)) -> Response:
+    async def login(request: Request, secret: str = Form(""), csrf: str = Form(""),
+                    next: str = Form(HOME_PATH)) -> Response:
         check_csrf(request, csrf, None)
         next_path = local_next(next)
-        address = request.client.host if request.client else "unknown"
-        wait = failures.seconds_to_wait(address)
-        if wait:
-            page = login_form(request, next_path, 429, "instructor.login.throttled", minutes=wait // 60 + 1)
-            page.headers["Retry-After"] = str(wait)
-            return page
-        if len(secret) > MAX_SECRET_LENGTH or not instructor_secret_matches(request.app.state.database, secret):
-            failures.record(address)
+        engine, settings = request.app.state.database, request.app.state.settings
+        right = len(secret) <= MAX_SECRET_LENGTH and await on_sign_in_thread(
+            instructor_secret_matches, engine, settings, secret)
+        if not right:
+            delay = await asyncio.to_thread(SECRET_BY_ADDRESS.count, engine, address_of(request),
+                                            request.app.state.clock())
+            await request.app.state.sleep(delay)  # held back, on the event loop: no thread waits
             return login_form(request, next_path, 401, "instructor.login.wrong")
         response = RedirectResponse(next_path, status_code=303)
         start_instructor_session(response, request)
@@ -140,7 +119,16 @@ def create_router() -> APIRouter:
         session = instructor_session(request)
         if session is not None:  # without one there is nothing to end (and no student is signed out)
             check_csrf(request, csrf, session["csrf"])
-            end_sessions(response)
+            end_sessions(response, request)
+        return response
+
+    @router.post("/instructor/sessions/end", dependencies=[Depends(require_instructor_page),
+                                                           Depends(require_instructor_csrf)])
+    def end_every_session(request: Request) -> RedirectResponse:
+        """«Cerrar todas las sesiones»: every instructor session, on every computer, this one too."""
+        end_instructor_sessions(request.app.state.database)
+        response = RedirectResponse(LOGIN_PATH, status_code=303)
+        response.delete_cookie(INSTRUCTOR_COOKIE, path="/", httponly=True, samesite="lax")
         return response
 
     return router

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import re
 import unicodedata
-from datetime import datetime
+from datetime import datetime, timezone
 from urllib.parse import quote
 from typing import Annotated
 
@@ -33,9 +33,12 @@ from server.catalog import DEMOS_BY_SLUG
 from server.exercise_settings import COURSE_TIME_ZONE, LATE_POLICIES, ExerciseSettings
 from server.exercises import Exercise
 from server.grading.queue import image_urls
+from server.http_policy import echoed
+from server.identities import has_invisible, without_invisible
 from server.instructor_auth import require_instructor_api, require_instructor_csrf, require_instructor_page
 from server.pages import not_found, page_context, templates
 from server.tables import classes as class_table
+from server.throttles import PIN_BY_STUDENT
 
 SORTS = ("name", "university_id")
 # A row's id as a URL gives it: in the range both engines' integers hold, else a 422.
@@ -127,11 +130,13 @@ def _sort_key(row: gradebook.StudentRow, sort_by: str) -> tuple:
 def create_class(request: Request, session: Instructor, name: Annotated[str, Form()] = "",
                  course_year: Annotated[str, Form()] = "") -> Response:
     name, course_year = name.strip(), course_year.strip()
-    if not (1 <= len(name) <= 200 and 1 <= len(course_year) <= 20):
+    error = "instructor.class.invalid" if not (1 <= len(name) <= 200 and 1 <= len(course_year) <= 20) else \
+        "instructor.class.invisible" if has_invisible(name + course_year) else None
+    if error is not None:
         return _page(request, "instructor.html", session, status_code=422, classes=_all_classes(request),
                      chosen=None, exercises=[], all_exercises=[], rows=[], charts=[], sort="name", order="asc",
-                     filter_exercise="", error="instructor.class.invalid", values={"name": name,
-                                                                                   "course_year": course_year})
+                     filter_exercise="", error=error,
+                     values={"name": echoed(without_invisible(name)), "course_year": echoed(without_invisible(course_year))})
     class_id = classes.create_class(request.app.state.database, name, course_year)
     return _back(f"/instructor/classes/{class_id}")
 
@@ -142,7 +147,8 @@ def class_page(request: Request, session: Instructor, class_id: RowId, error: st
     database = request.app.state.database
     rows = gradebook.class_table(database, class_id)
     settings = exercise_settings.load_class(database, class_id, _exercises(request))
-    return _page(request, "instructor_class.html", session, the_class=found, students=rows,
+    locked = PIN_BY_STUDENT.locked_keys(database, [str(row.id) for row in rows], request.app.state.clock())
+    return _page(request, "instructor_class.html", session, the_class=found, students=rows, locked=locked,
                  exercises=list(_exercises(request).values()), settings=settings, late_policies=LATE_POLICIES,
                  identifiers=moodle.IDENTIFIERS, delimiters=list(moodle.DELIMITERS), local_input=_local_input,
                  error=error if error in settings else None)
@@ -170,6 +176,7 @@ def reset_pin(request: Request, session: Instructor, class_id: RowId, student_id
     if student is None or student.class_id != class_id:
         raise HTTPException(404, detail="no such student in this class")
     pin = classes.reset_pin(request.app.state.database, student_id)
+    PIN_BY_STUDENT.forgive(request.app.state.database, str(student_id))  # a lock ends with the PIN that caused it
     return _page(request, "instructor_pin.html", session, the_class=the_class, student=student, pin=pin)
 
 
@@ -182,7 +189,9 @@ def _from_local_input(text: str) -> datetime | None:
     """The form's wall-clock time in Europe/Madrid (as the instructor reads it), as an aware time."""
     if not text.strip():
         return None
-    return datetime.fromisoformat(text.strip()).replace(tzinfo=COURSE_TIME_ZONE)
+    moment = datetime.fromisoformat(text.strip()).replace(tzinfo=COURSE_TIME_ZONE)
+    moment.astimezone(timezone.utc)  # raises OverflowError at the ends of the calendar (0001-01-01)
+    return moment
 
 
 @router.post("/instructor/classes/{class_id}/exercises/{exercise_id}", dependencies=Changing)
@@ -199,7 +208,7 @@ def save_settings(request: Request, session: Instructor, class_id: RowId, exerci
             is_open=is_open == "1", opens_at=_from_local_input(opens_at), deadline=_from_local_input(deadline),
             late_policy=late_policy, penalty_percent=int(penalty_percent or 0),
             max_attempts=int(max_attempts) if max_attempts.strip() else None)
-    except ValueError:
+    except (ValueError, OverflowError):  # out of range, or not a number or a date at all: nothing is saved
         return _back(f"/instructor/classes/{class_id}?error={exercise_id}#settings-{exercise_id}")
     exercise_settings.save(request.app.state.database, class_id, exercise_id, settings)
     return _back(f"/instructor/classes/{class_id}#settings-{exercise_id}")

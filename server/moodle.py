@@ -24,6 +24,8 @@ import io
 from dataclasses import dataclass
 from decimal import ROUND_HALF_UP, Decimal
 
+from server.identities import without_invisible
+
 IDENTIFIER_HEADERS = {"university_id": "ID number", "email": "Email address"}
 IDENTIFIERS = tuple(IDENTIFIER_HEADERS)  # ("university_id", "email")
 NAME_HEADER = "Nombre / Name"
@@ -91,4 +93,8 @@ def _points(score: float | None, points: float) -> str:
 
 
 def _as_text(cell: str) -> str:
+    """A student's own text as a cell: its line breaks and tabs one space, without invisible
+    or control characters (a record kept from before they were refused:
+    server/identities.py), and never a formula."""
+    cell = without_invisible(" ".join(cell.split()))
     return "'" + cell if cell.startswith(FORMULA_STARTS) else cell

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from datetime import datetime
 from pathlib import Path
 
@@ -13,11 +12,12 @@ from markupsafe import Markup
 
 from server.catalog import DEMOS, DEMOS_BY_SLUG, SECTIONS, Demo, demo_schema
 from server.exercise_settings import COURSE_TIME_ZONE
+from server.http_policy import ECHOED_CHARACTERS, echoed, json_in_html
 from server.i18n import choose_language, translate
 from server.listings import Listing, region, whole_file
 from server.quiz_view import quiz_context
 from server.script_messages import script_messages
-from server.submission_store import utc
+from server.clock import utc
 
 templates = Jinja2Templates(directory=str(Path(__file__).with_name("templates")))
 router = APIRouter()
@@ -51,10 +51,12 @@ def page_context(request: Request, **extra) -> dict:
         text = translate(key, lang)
         return Markup(text.format(**{name: Markup.escape(value) for name, value in values.items()}))
 
-    warnings = [t("lang.invalid", value=rejected_lang)] if rejected_lang else []
+    warnings = [t("lang.invalid", value=echoed(rejected_lang))] if rejected_lang else []
     other_lang = "en" if lang == "es" else "es"
-    # The language link keeps the rest of the query: a shared state survives the switch.
-    lang_href = "?" + request.url.include_query_params(lang=other_lang).query
+    # The language link keeps the rest of a page's query, so that a shared state survives the
+    # switch; not that of a form's answer, nor a query longer than a refusal may quote.
+    keeps_query = request.method == "GET" and len(request.url.query) <= ECHOED_CHARACTERS
+    lang_href = "?" + (request.url.include_query_params(lang=other_lang).query if keeps_query else f"lang={other_lang}")
     return {"request": request, "lang": lang, "other_lang": other_lang, "lang_href": lang_href, "t": t,
             "warnings": warnings, **extra}
 
@@ -88,10 +90,11 @@ def page_data(demo: Demo, lang: str, server_messages: tuple[str, ...] = (), **ex
     and what else the page carries, such as an exercise's starter."""
     data = {"slug": demo.slug, "module": f"/static/{demo.module}", "lang": lang, "demo": demo_schema(demo),
             "messages": script_messages(demo.module, lang, server_messages), **extra}
-    # "</" cannot appear inside the <script> element that carries this JSON.
-    return Markup(json.dumps(data, ensure_ascii=False).replace("</", "<\\/"))
+    return json_in_html(data)
 
 
 def not_found(request: Request, message_key: str, **values) -> HTMLResponse:
-    context = page_context(request, message_key=message_key, values=values)
+    """The 404 page, quoting at most the start of what was asked for."""
+    context = page_context(request, message_key=message_key,
+                           values={name: echoed(str(value)) for name, value in values.items()})
     return templates.TemplateResponse(request, "not_found.html", context, status_code=404)

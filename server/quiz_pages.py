@@ -24,6 +24,8 @@ from pydantic import BaseModel, Field
 from server import quiz_answers
 from server.catalog import DEMOS_BY_SLUG
 from server.csrf import CSRF_HEADER, check_csrf
+from server.database import storable
+from server.i18n import both_languages
 from server.pages import not_found, page_context, templates
 from server.quiz_view import earlier_answers, quiz_context
 from server.quizzes import MAX_OPEN_ANSWER, Item, Quiz
@@ -45,6 +47,8 @@ def _answer(item: Item, choice: object, text: object) -> tuple[str | None, str |
         return choice, None
     if not isinstance(text, str) or not text.strip() or len(text) > MAX_OPEN_ANSWER:
         raise HTTPException(422, detail=f"«text» must be your answer, 1 to {MAX_OPEN_ANSWER} characters")
+    if not storable(text):
+        raise HTTPException(422, detail=" / ".join(both_languages("request.nul-character").values()))
     return None, text.strip()
 
 

@@ -4,11 +4,10 @@ page and its lesson's page both show it: server/quiz_pages.py, server/pages.py).
 
 from __future__ import annotations
 
-import json
-
 from fastapi import Request
 
 from server import quiz_answers
+from server.http_policy import json_in_html
 from server.quizzes import Quiz
 from server.sessions import signed_in_student, student_session
 
@@ -30,4 +29,4 @@ def quiz_context(request: Request, quiz: Quiz, lang: str, shown: dict[str, dict]
     verdicts = {**earlier_answers(request, quiz, lang), **(shown or {})}
     public = [item.public(lang) for item in quiz.items]
     return {"quiz": quiz, "quiz_items": public, "quiz_verdicts": verdicts, "quiz_csrf": student and student.csrf,
-            "quiz_data": json.dumps({"lesson": quiz.lesson, "csrf": student and student.csrf}).replace("</", "<\\/")}
+            "quiz_data": json_in_html({"lesson": quiz.lesson, "csrf": student and student.csrf})}

@@ -1,4 +1,9 @@
-"""Static files: the site's own `web/` folder and the few npm files it needs.
+"""Static files: what the pages load from the site's own `web/` folder, and the few npm files they need.
+
+`/static/` is an allow-list (PUBLIC_FILES): a folder the pages load from, and the kinds of
+file they load from it. Anything else under `web/` (the exercises' solutions and known
+answers, the quizzes' answers, the lessons' manifests, whatever is added later) answers
+404, exactly as a missing file does, until it is put on the list.
 
 Starlette's StaticFiles already answers with ETag and Last-Modified and honours
 If-None-Match; we add the MIME types it may not know (GLSL, .mjs) and a
@@ -9,6 +14,7 @@ from __future__ import annotations
 
 import json
 import mimetypes
+from collections.abc import Callable
 from pathlib import Path
 
 from markupsafe import Markup
@@ -19,6 +25,18 @@ ROOT = Path(__file__).resolve().parent.parent
 WEB_DIR = ROOT / "web"
 NODE_MODULES = ROOT / "node_modules"
 BUILD_DIR = ROOT / "build"  # made by scripts/setup.sh, not in git
+
+# What /static/ serves: a folder of web/ → the suffixes of the files the pages load from it.
+# The lessons' manifests (js/lessons/*.toml) are read by the server, and the editor's source
+# (js/editor/) is bundled into /vendor/editor/: no page loads either.
+PUBLIC_FILES: dict[str, tuple[str, ...]] = {
+    "js": (".js",),
+    "shaders": (".vert", ".frag", ".glsl"),
+    "css": (".css",),
+    "img": (".svg", ".png"),
+    "scenes": (".json",),
+}
+PRIVATE_FOLDERS = ("js/editor",)
 
 # Only these folders of node_modules (and of the build) are served: what the pages import.
 VENDOR_DIRS: dict[str, Path] = {
@@ -48,23 +66,34 @@ for extension, mime in {
     mimetypes.add_type(mime, extension)
 
 
-class RevalidatedStaticFiles(StaticFiles):
-    """`hidden`: folders under `directory` that are never served, however the path is
-    spelled (the exercises: their solutions are read by the grader only)."""
+def is_public(relative: Path) -> bool:
+    """Whether /static/ serves the file at `relative` (a path inside web/, as resolved)."""
+    parts = relative.parts
+    if len(parts) < 2 or ".." in parts or any(part.startswith(".") for part in parts):
+        return False
+    spelled = relative.as_posix().casefold()  # a case-insensitive disk finds js/Editor/ too
+    return (relative.suffix in PUBLIC_FILES.get(parts[0], ())
+            and not any(spelled.startswith(f"{private}/") for private in PRIVATE_FOLDERS))
 
-    def __init__(self, *args, hidden: tuple[Path, ...] = (), **kwargs):
+
+class RevalidatedStaticFiles(StaticFiles):
+    """`allowed`: which files under `directory` are served, by their resolved path inside it
+    (however the URL spells it); None serves every file (an npm folder of VENDOR_DIRS)."""
+
+    def __init__(self, *args, allowed: Callable[[Path], bool] | None = None, **kwargs):
         super().__init__(*args, **kwargs)
-        self.hidden = tuple(folder.resolve() for folder in hidden)
+        self.allowed = allowed
+        self.root = Path(self.directory).resolve() if self.directory is not None else None
 
     def lookup_path(self, path: str):
         full_path, stat_result = super().lookup_path(path)
-        if stat_result is not None and self._is_hidden(Path(full_path)):
+        if stat_result is not None and self.allowed is not None and not self._allowed(Path(full_path)):
             return "", None  # exactly what a missing file gives: a 404 that says nothing more
         return full_path, stat_result
 
-    def _is_hidden(self, path: Path) -> bool:
+    def _allowed(self, path: Path) -> bool:
         resolved = path.resolve()
-        return any(resolved == folder or folder in resolved.parents for folder in self.hidden)
+        return resolved.is_relative_to(self.root) and self.allowed(resolved.relative_to(self.root))
 
     async def get_response(self, path: str, scope: Scope):
         response = await super().get_response(path, scope)

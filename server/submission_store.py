@@ -19,6 +19,7 @@ import sqlalchemy as sa
 from sqlalchemy import Connection, Engine
 from sqlalchemy.exc import IntegrityError
 
+from server.clock import utc
 from server.tables import gradings, regrades, submissions
 
 if TYPE_CHECKING:
@@ -36,6 +37,7 @@ class Submission:
     sequence: int
     late: bool
     penalty_percent: int
+    address: str | None = None  # the sender's: what an anonymous submission's cap counts
 
 
 @dataclass(frozen=True)
@@ -65,14 +67,9 @@ def regrading_id(submission_id: str, regrade_id: int) -> str:
     return hashlib.blake2b(f"{submission_id}:{regrade_id}".encode(), digest_size=16).hexdigest()
 
 
-def utc(moment: datetime) -> datetime:
-    """SQLite gives back naive datetimes: they were stored in UTC."""
-    return moment if moment.tzinfo else moment.replace(tzinfo=timezone.utc)
-
-
 def submission_from_row(row: sa.Row) -> Submission:
     return Submission(row.id, row.exercise_id, row.student_id, row.client, row.source, utc(row.submitted_at),
-                      row.sequence, row.late, row.penalty_percent)
+                      row.sequence, row.late, row.penalty_percent, row.address)
 
 
 def grading_from_row(row: sa.Row) -> Grading:

@@ -4,13 +4,16 @@
         → 202 {id, status: "queued", position, late, penalty_percent, kept}, once the submission
           is in the database and enqueued; `kept` says whether it counts for a class (a signed-in
           student's: server/sessions.py) or is the anonymous visitor's alone.
-          413 over 64 KB of source (or a body over MAX_BODY_BYTES), 422 without a string
+          415 for a body not sent as application/json (another site's form),
+          413 over 64 KB of source (or a body over REALISMO_MAX_BODY_BYTES), 422 without a string
           `source` (or for a body that is not JSON, however deeply nested), 404 for an unknown
           exercise; 403 for a student without their X-CSRF-Token, or whom the class's settings
           refuse (closed, not yet open, past a refusing deadline, no attempts left:
           server/exercise_settings.py); 429 with Retry-After when the client already has
           REALISMO_MAX_PENDING submissions waiting (a client: the student, else the CLIENT_COOKIE
-          the site sets, else the address), 503 with Retry-After when the whole queue is full.
+          the site sets), or the sender's address REALISMO_MAX_PENDING_ADDRESS anonymous ones
+          (whatever their cookies); 503 with Retry-After when the anonymous share of the queue
+          (REALISMO_ANONYMOUS_SHARE) or the whole queue is full.
     GET /api/submissions/<id> → {id, status: queued|grading|done, position (queued: how many
         are ahead), progress (grading: configurations done / configurations), result and
         images (done: GradeResult.summary() and the URLs of each configuration's PNGs)}.
@@ -29,6 +32,7 @@ import asyncio
 import json
 import re
 import threading
+import uuid
 from contextlib import asynccontextmanager
 from functools import partial
 from typing import AsyncIterator
@@ -36,19 +40,23 @@ from typing import AsyncIterator
 from fastapi import APIRouter, FastAPI, HTTPException, Request
 from fastapi.responses import FileResponse, JSONResponse, Response
 from huey.exceptions import TaskException
+from starlette.datastructures import MutableHeaders
+from starlette.types import Scope
 
 from server import exercise_settings
+from server.admin import prune_anonymous_daily
 from server import submission_store as store
 from server.csrf import CSRF_HEADER, check_csrf
+from server.database import storable
 from server.exercise_settings import SubmissionRefused
 from server.exercises import Exercise
 from server.grading.grade import MAX_SOURCE_BYTES
 from server.grading.queue import IMAGE_KINDS, GradingQueue, QueueFull
+from server.http_policy import HeadersLayer
 from server.i18n import both_languages
-from server.sessions import StudentSession, instructor_session, signed_in_student, student_session
+from server.sessions import StudentSession, instructor_session, student_session
+from server.throttles import address_of
 
-# The JSON of a 64 KB source is larger than the source (escapes), never this large.
-MAX_BODY_BYTES = 1024 * 1024
 SUBMISSION_ID = re.compile(r"[0-9a-f]{32}")
 INDEX = re.compile(r"0|[1-9][0-9]{0,2}")
 REFERENCE_WAIT = 60.0  # seconds a page waits for a busy grader to render a reference
@@ -56,6 +64,22 @@ REFERENCE_POLL = 0.1
 # Set by the site on the first visit (server/app.py): a lab's students share one address.
 CLIENT_COOKIE = "realismo_client"
 CLIENT_ID = re.compile(r"[0-9a-f]{32}")
+# QueueFull's reasons: the message and the status.
+REFUSALS = {"client": ("grading.busy-client", 429), "address": ("grading.busy-address", 429),
+            "anonymous": ("grading.busy-anonymous", 503), "queue": ("grading.busy-queue", 503)}
+
+
+class IdentifyClient(HeadersLayer):
+    """A page's first visit gets a random id, CLIENT_COOKIE: what the grading queue's
+    per-client limit counts (a lab's students share one address). Pages only: the files they
+    load carry it back. (A plain ASGI layer: Starlette's BaseHTTPMiddleware would wrap what a
+    route raises while it reads the body, a 413 among them, into a group of errors.)"""
+
+    def change(self, headers: MutableHeaders, status: int, scope: Scope) -> None:
+        if headers.get("content-type", "").startswith("text/html") and CLIENT_COOKIE not in Request(scope).cookies:
+            cookie = Response()
+            cookie.set_cookie(CLIENT_COOKIE, uuid.uuid4().hex, max_age=365 * 24 * 3600, httponly=True, samesite="lax")
+            headers.append("set-cookie", cookie.headers["set-cookie"])
 
 
 def _too_large(what: str) -> HTTPException:
@@ -67,19 +91,6 @@ def _too_large(what: str) -> HTTPException:
 
 def _invalid(message: str) -> HTTPException:
     return HTTPException(status_code=422, detail=message)
-
-
-async def _body(request: Request) -> bytes:
-    """The request body, refused before it is read whole when it is larger than MAX_BODY_BYTES."""
-    length = request.headers.get("content-length", "")
-    if length.isdigit() and int(length) > MAX_BODY_BYTES:
-        raise _too_large(f"the request has {length} bytes")
-    body = bytearray()
-    async for chunk in request.stream():
-        body += chunk
-        if len(body) > MAX_BODY_BYTES:
-            raise _too_large(f"the request has more than {MAX_BODY_BYTES} bytes")
-    return bytes(body)
 
 
 def _source(body: bytes) -> str:
@@ -96,23 +107,26 @@ def _source(body: bytes) -> str:
         raise _invalid("the source is not valid Unicode text") from None
     if size > MAX_SOURCE_BYTES:
         raise _too_large(f"the source has {size} bytes")
+    if not storable(source):
+        raise _invalid(" / ".join(both_languages("request.nul-character").values()))
     return source
 
 
 def client_of(request: Request, student: StudentSession | None) -> str:
-    """Who a submission counts against: the student, else the site's cookie, else the address."""
+    """Who a submission counts against: the student, else the site's cookie, else the address
+    (an anonymous one counts against its address too: server/grading/queue.py)."""
     if student is not None:
         return f"student:{student.student_id}"
     cookie = request.cookies.get(CLIENT_COOKIE, "")
     if CLIENT_ID.fullmatch(cookie):
         return f"client:{cookie}"
-    return f"address:{request.client.host if request.client else 'unknown'}"
+    return f"address:{address_of(request)}"
 
 
 def _refused(full: QueueFull) -> JSONResponse:
     """429 for one client's limit, 503 for the whole queue's, each with Retry-After, a message in
     both languages, and its key and values, which the page shows in its own language."""
-    key, status = ("grading.busy-client", 429) if full.reason == "client" else ("grading.busy-queue", 503)
+    key, status = REFUSALS[full.reason]
     values = {"pending": full.pending, "seconds": full.retry_after}
     detail = " / ".join(text.format(**values) for text in both_languages(key).values())
     return JSONResponse({"detail": detail, "message": {"key": key, "values": values}}, status_code=status,
@@ -158,6 +172,8 @@ def create_router(queue: GradingQueue, graders: int = 0, site_url: str | None = 
         await asyncio.to_thread(queue.recover)  # what a crash left: graded now, not lost
         stop = threading.Event()
         queue.run_sweeper(stop)
+        await asyncio.to_thread(prune_anonymous_daily, database, queue.data, app.state.settings.anonymous_days,
+                                app.state.clock, stop)
         consumer = queue.consumer(site_url, graders, embedded=True) if graders else None
         if consumer is not None:
             consumer.start()
@@ -179,10 +195,11 @@ def create_router(queue: GradingQueue, graders: int = 0, site_url: str | None = 
     @router.post("/api/exercises/{exercise_id}/submissions", status_code=202)
     async def submit(request: Request, exercise_id: str) -> JSONResponse:
         exercise = _exercise(exercises, exercise_id)
-        source = _source(await _body(request))
-        student = student_session(request)
-        if student is not None and signed_in_student(request) is None:
-            student = None  # a session whose record is gone: its page showed it as anonymous, and so it is
+        if request.headers.get("content-type", "").partition(";")[0].strip().lower() != "application/json":
+            # Another site's form can post text/plain without a preflight, never JSON.
+            raise HTTPException(status_code=415, detail=" / ".join(both_languages("grading.json-only").values()))
+        source = _source(await request.body())  # at most REALISMO_MAX_BODY_BYTES (BodyCap)
+        student = student_session(request)  # None for a session whose record is gone, or ended
         admit = None
         if student is not None:  # a class's submission: the student's token, then the class's rules
             check_csrf(request, request.headers.get(CSRF_HEADER), student.csrf)
@@ -190,7 +207,8 @@ def create_router(queue: GradingQueue, graders: int = 0, site_url: str | None = 
                             exercise_id=exercise.id, now=request.app.state.clock())
         try:
             answer = await asyncio.to_thread(queue.submit, exercise, source, client_of(request, student),
-                                             student and student.student_id, request.app.state.clock(), admit)
+                                             student and student.student_id, request.app.state.clock(), admit,
+                                             address_of(request))
         except QueueFull as full:
             return _refused(full)
         except SubmissionRefused as refused:

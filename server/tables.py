@@ -27,11 +27,15 @@ students = sa.Table(
     "students", metadata,
     sa.Column("id", sa.Integer, primary_key=True),
     sa.Column("class_id", sa.Integer, sa.ForeignKey("classes.id", ondelete="CASCADE"), nullable=False),
+    # As compared: NFKC, stripped, case-folded (server/identities.py), so a look-alike is the same ID.
     sa.Column("university_id", sa.String(64), nullable=False),
+    sa.Column("typed_university_id", sa.String(64), nullable=False),  # as the student typed it, for the instructor
     sa.Column("name", sa.String(200), nullable=False),
     sa.Column("email", sa.String(254)),  # what Moodle may match on instead of the ID
     sa.Column("pin_hash", sa.String(200), nullable=False),  # the 6-digit PIN, hashed: never stored as such
     sa.Column("joined_at", sa.DateTime(timezone=True), nullable=False),
+    # What the student's session cookies must carry (server/sessions.py): raised to end them all.
+    sa.Column("session_version", sa.Integer, nullable=False, server_default="0"),
     sa.UniqueConstraint("class_id", "university_id", name="one_record_per_student_and_class"),
 )
 
@@ -42,6 +46,7 @@ submissions = sa.Table(
     sa.Column("exercise_id", sa.String(64), nullable=False),
     sa.Column("student_id", sa.Integer, sa.ForeignKey("students.id", ondelete="CASCADE")),
     sa.Column("client", sa.String(100), nullable=False),  # what the queue's per-client limit counts
+    sa.Column("address", sa.String(100)),  # the sender's, which an anonymous submission's cap counts
     sa.Column("source", sa.Text, nullable=False),
     sa.Column("submitted_at", sa.DateTime(timezone=True), nullable=False),
     sa.Column("sequence", sa.Integer, nullable=False),  # the queue's order of arrival
@@ -111,4 +116,15 @@ quiz_answers = sa.Table(
     sa.Column("text", sa.Text),
     sa.Column("correct", sa.Boolean),  # None for an open item: a person reads it
     sa.Column("answered_at", sa.DateTime(timezone=True), nullable=False),
+)
+
+# Wrong guesses (PINs, join codes, the instructor secret) per scope and key: server/throttles.py.
+throttles = sa.Table(
+    "throttles", metadata,
+    sa.Column("scope", sa.String(40), primary_key=True),  # e.g. "pin-student"
+    sa.Column("key", sa.String(200), primary_key=True),  # e.g. a student's id, an address
+    sa.Column("window_start", sa.DateTime(timezone=True), nullable=False),
+    sa.Column("tries", sa.Integer, nullable=False),  # in the window
+    sa.Column("lockouts", sa.Integer, nullable=False),  # since the key was last cleared
+    sa.Column("blocked_until", sa.DateTime(timezone=True)),
 )

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import os
+
 import pytest
 from playwright.sync_api import sync_playwright
 
@@ -8,6 +10,9 @@ from server.local_site import live_server
 from tests.browser_page import DemoPage
 
 FAILED = pytest.StashKey[bool]()
+# FastAPI's TestClient asks for the host «testserver»: allowed beside the loopback's
+# (server/settings.py), in the tests' own processes and in the servers they start.
+os.environ.setdefault("REALISMO_ALLOWED_HOSTS", "testserver,localhost,127.0.0.1")
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

@@ -39,6 +39,9 @@ QUEUED = "e" * 32  # a submission without a result
 CONFIGS = 3
 IMAGE_KINDS = ("image", "reference", "heatmap")
 EXERCISE = "transparency-alpha"
+# The fixture's submissions are anonymous and 61 days old: kept by the anonymous prune
+# (tests/test_class_safety.py tests it) while these tests look at the images' prune.
+KEEP_ANONYMOUS = {"REALISMO_ANONYMOUS_DAYS": "365"}
 
 
 @dataclass
@@ -178,7 +181,7 @@ def test_kind_of(relative, kind):
 
 
 def _run(data: Path, *arguments: str) -> subprocess.CompletedProcess:
-    env = {**os.environ, DATA_VARIABLE: str(data)}
+    env = {**os.environ, DATA_VARIABLE: str(data), **KEEP_ANONYMOUS}
     return subprocess.run([sys.executable, "-m", "server.admin", *arguments], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=60)
 
@@ -227,7 +230,6 @@ def test_the_commands(data):
     (["prune", "--older-than", "abc"], "must be a number of days"),
     (["prune", "--older-than", "-0.5"], "must be a number of days"),
     (["prune", "--older-than", "inf"], "must be a number of days"),
-    (["prune"], "--older-than"),
     ([], "required"),
     (["vacuum"], "invalid choice"),
 ])
@@ -239,6 +241,8 @@ def test_bad_arguments_exit_non_zero_with_a_message(arguments, message, capsys):
 
 def test_a_pruned_result_is_still_done_on_the_api(data, monkeypatch):
     monkeypatch.setenv(DATA_VARIABLE, str(data.path))
+    for name, value in KEEP_ANONYMOUS.items():
+        monkeypatch.setenv(name, value)
     monkeypatch.delenv(QUEUE_VARIABLE, raising=False)
     prune(data.path, 30)
     with TestClient(create_app()) as client:

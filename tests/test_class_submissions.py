@@ -8,6 +8,7 @@ from datetime import datetime, timedelta, timezone
 from typing import Iterator
 
 import pytest
+import sqlalchemy as sa
 from fastapi.testclient import TestClient
 from itsdangerous import URLSafeTimedSerializer
 
@@ -17,8 +18,10 @@ from server.app import create_app
 from server.database import SQLITE_FILE, migrate
 from server.exercise_settings import ExerciseSettings, SubmissionRefused
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import (INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, STUDENT_COOKIE, STUDENT_SALT, signing_key)
+from server.sessions import (INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, STUDENT_COOKIE, STUDENT_SALT, instructor_version,
+                             signing_key)
 from server.storage import DATA_VARIABLE
+from server.tables import students
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)
 
 EXERCISE = "transparency-alpha"
@@ -53,14 +56,20 @@ def _signed(client: TestClient, salt: str, payload: dict) -> str:
 
 
 def as_student(client: TestClient, student_id: int, class_id: int) -> dict[str, str]:
-    """The headers of that student's requests: their session cookie and its CSRF token."""
+    """The headers of that student's requests: their session cookie (of their session's
+    current version) and its CSRF token."""
     token = f"token-{student_id}"
-    cookie = _signed(client, STUDENT_SALT, {"student": student_id, "class": class_id, "csrf": token})
+    with client.app.state.database.connect() as connection:
+        version = connection.execute(sa.select(students.c.session_version)
+                                     .where(students.c.id == student_id)).scalar() or 0  # 0: a student who is not there
+    cookie = _signed(client, STUDENT_SALT, {"student": student_id, "class": class_id, "csrf": token,
+                                            "version": version})
     return {"cookie": f"{STUDENT_COOKIE}={cookie}", "x-csrf-token": token}
 
 
 def as_instructor(client: TestClient) -> dict[str, str]:
-    return {"cookie": f"{INSTRUCTOR_COOKIE}={_signed(client, INSTRUCTOR_SALT, {'csrf': 'i'})}", "x-csrf-token": "i"}
+    payload = {"csrf": "i", "version": instructor_version(client.app.state.database)}
+    return {"cookie": f"{INSTRUCTOR_COOKIE}={_signed(client, INSTRUCTOR_SALT, payload)}", "x-csrf-token": "i"}
 
 
 def a_class(client: TestClient, *students: str) -> tuple[int, list[int]]:

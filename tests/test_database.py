@@ -17,7 +17,7 @@ from server.database import create_database_engine, database_url, migrate
 from server.i18n import load_catalog
 from tests import postgres
 
-HEAD = "0004"
+HEAD = "0005"
 
 
 @pytest.fixture(scope="module")

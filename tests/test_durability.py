@@ -63,7 +63,7 @@ class Student:
         """Their session cookie and its CSRF token, as the site signs them (server/sessions.py)."""
         token = f"csrf-{self.id}"
         cookie = URLSafeTimedSerializer(SESSION_KEY, salt=STUDENT_SALT).dumps(
-            {"student": self.id, "class": self.class_id, "csrf": token})
+            {"student": self.id, "class": self.class_id, "csrf": token, "version": 0})  # a new student's
         return {"cookie": f"{STUDENT_COOKIE}={cookie}", "x-csrf-token": token}
 
     def send(self, url: str, tally: Tally, gate: threading.Event | None = None) -> None:
@@ -177,10 +177,11 @@ def kill_while_grading(process: subprocess.Popen, queue: GradingQueue) -> set[st
 
 def wait_until_graded(url: str, queue: GradingQueue, students: list[Student]) -> None:
     """Every stored submission asked for by its own student until it is done (asking is also
-    what moves a grader's result into the database)."""
+    what moves a grader's result into the database). The guard is against a hang: each
+    submission has DEADLINE_SECONDS from the moment the one before it was done."""
     by_id = {student.id: student.headers() for student in students}
-    deadline = time.monotonic() + DEADLINE_SECONDS
     for row in sorted(stored(queue).values(), key=lambda row: row.sequence):
+        deadline = time.monotonic() + DEADLINE_SECONDS
         while httpx2.get(f"{url}/api/submissions/{row.id}", headers=by_id[row.student_id],
                          timeout=60).json()["status"] != "done":
             assert time.monotonic() < deadline, f"submission {row.id} was never graded"

@@ -2,7 +2,8 @@
 
 tests/mutants.py derives them (each term dropped, each sign flipped, each constant
 perturbed, each uniform the answer reads replaced by its value in the first
-configuration), and each is graded by the real grader, hidden configuration included.
+configuration), and each is graded by the real grader, hidden configurations included
+(up to the first configuration it fails: its verdict).
 A mutant no configuration of the lesson can tell from the solution is a correct rewrite:
 it is listed in EQUIVALENT with the reason, and must pass. The bank of wrong answers
 written as students write them is tests/test_grading.py's test_known_answers.
@@ -57,7 +58,9 @@ def test_every_mutant_of_the_solution_fails(renderer, exercise_id):
     assert len(found) >= 5, "too few mutants: the answer must be found in the solution"
     passing, equivalent, compiling = {}, {}, 0
     for mutant in found:
-        result = grade_patiently(renderer, exercise, mutant.source, seed=f"mutant:{mutant.name}")
+        # One seed for the exercise: its hidden references are rendered once, for every mutant.
+        # Only the verdict counts: the grading stops at the first configuration a mutant fails.
+        result = grade_patiently(renderer, exercise, mutant.source, seed=f"mutant:{exercise_id}", verdict_only=True)
         compiling += result.status == "graded"
         if (exercise_id, mutant.name) in EQUIVALENT:
             equivalent[mutant.name] = result.score

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 
 import numpy as np
 import pytest
@@ -112,13 +113,18 @@ def test_submitting_shows_the_queue_then_the_score_and_the_images(demo_page, tmp
         assert final.startswith("Nota:") and "suspenso" in final, final  # the starter fails
         assert any("Recibido" in status or "Corrigiendo" in status for status in statuses), statuses
         figures = page.locator("#exercise-result figure")
-        assert figures.count() == len(exercise.configs) + 1  # and the hidden one, last, without its parameters
-        assert figures.last.locator("figcaption").inner_text().startswith("Configuración oculta")
+        drawn = len(exercise.hidden.draws)
+        assert figures.count() == len(exercise.configs) + drawn  # and the hidden ones, last, without parameters
         images = page.locator("#exercise-result img")
-        assert images.count() == 3 * (len(exercise.configs) + 1)
-        width, height = exercise.hidden.size
-        assert figures.last.locator("img").first.get_attribute("width") == str(width)
-        assert figures.last.locator("img").first.get_attribute("height") == str(height)
+        assert images.count() == 3 * (len(exercise.configs) + drawn)
+        for number in range(1, drawn + 1):
+            figure = figures.nth(len(exercise.configs) + number - 1)
+            caption = figure.locator("figcaption").inner_text()
+            assert caption.startswith(f"Configuración oculta {number}, elegida al azar"), caption
+            width, height = map(int, re.search(r"a (\d+)×(\d+)", caption).groups())
+            assert (width, height) in exercise.hidden.sizes
+            assert figure.locator("img").first.get_attribute("width") == str(width)
+            assert figure.locator("img").first.get_attribute("height") == str(height)
         page.wait_for_function("() => [...document.querySelectorAll('#exercise-result img')].every((i) => i.complete && i.naturalWidth > 0)")
         assert_no_blocking(axe_violations(page))
         page.evaluate("() => localStorage.clear()")

@@ -51,6 +51,15 @@ def replace_in(name: str, old: str, new: str):
     return edit
 
 
+def rename_table(old: str, new: str):
+    """The table `old`, and every table of tables under it, renamed `new`."""
+    def edit(folder: Path) -> None:
+        path = folder / "exercise.toml"
+        path.write_text(path.read_text().replace(f"[{old}]\n", f"[{new}]\n").replace(f"[[{old}.", f"[[{new}."))
+
+    return edit
+
+
 BROKEN = {
     "no metadata": (lambda folder: (folder / "exercise.toml").unlink(), None, "has no exercise.toml"),
     "not TOML": (replace_in("exercise.toml", "pass_mark = 80", "pass_mark = = 80"), None, "is not valid TOML"),
@@ -78,11 +87,22 @@ BROKEN = {
                                            "lesson_uniforms.shadowMatrix", "not a uniform that starter.frag declares"),
     "a given uniform's path": (replace_in("exercise.toml", "[hidden]\n", '[uniforms]\nmaterial = "no path!"\n\n[hidden]\n'),
                                "uniforms", "path.in.the.lesson's.info"),
-    "no hidden configuration": (replace_in("exercise.toml", "[hidden]\n", "[unused]\n"), "hidden", "[hidden] table"),
+    "no hidden configuration": (rename_table("hidden", "unused"), "hidden", "[hidden] table"),
     "a hidden range off the steps": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 0.995]"), "hidden.alpha", "whole number of steps"),
     "a hidden value out of range": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 2.0]"), "hidden.alpha", "valid values"),
     "a hidden choice the lesson lacks": (replace_in("exercise.toml", '"cyan", "yellow"]', '"cyan", "magenta"]'), "hidden.selected", "valid values"),
-    "the hidden size is the listed one": (replace_in("exercise.toml", "size = [160, 192]", "size = [256, 192]"), "hidden.size", "must differ"),
+    "one hidden size": (replace_in("exercise.toml", "sizes = [[384, 288], [320, 256], [288, 320], [352, 224]]",
+                                   "sizes = [[384, 288]]"), "hidden.sizes", "two canvas sizes or more"),
+    "no hidden size larger than the listed": (replace_in("exercise.toml", "sizes = [[384, 288], [320, 256], [288, 320], "
+                                                         "[352, 224]]", "sizes = [[160, 192], [256, 160]]"),
+                                              "hidden.sizes", "larger than «size» (256×192) both ways"),
+    "no hidden size of another shape": (replace_in("exercise.toml", "sizes = [[384, 288], [320, 256], [288, 320], "
+                                                   "[352, 224]]", "sizes = [[384, 288], [512, 384]]"),
+                                        "hidden.sizes", "another shape than «size»"),
+    "a hidden range short of a listed value": (replace_in("exercise.toml", "yaw = [-180.0, 180.0]", "yaw = [-40.0, 40.0]"),
+                                               "hidden.yaw", "configs[2]'s yaw = -50.0"),
+    "a listed parameter with no hidden range": (replace_in("exercise.toml", "distance = [6.0, 9.0]\n", ""),
+                                                "hidden.distance", "configs[2]'s distance = 9.0"),
     "missing wrong answer": (lambda folder: (folder / "wrong-constant.frag").unlink(), "wrong[2]", "not in"),
     "size": (replace_in("exercise.toml", "size = [256, 192]", "size = [256, 4096]"), "size", "from 64 to 512"),
     "no kind": (replace_in("exercise.toml", 'kind = "guided"', ""), "kind", "must be one of guided, open"),

@@ -15,7 +15,7 @@ from itsdangerous import URLSafeTimedSerializer
 from server.app import create_app
 from server.database import SQLITE_FILE
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, signing_key
+from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, instructor_version, signing_key
 from server.storage import DATA_VARIABLE
 
 EXAMPLES_PER_ROUTE = 30
@@ -38,7 +38,8 @@ def api_schema(site):
 
 @pytest.fixture(scope="module")
 def as_instructor(site) -> dict[str, str]:
-    cookie = URLSafeTimedSerializer(signing_key(site.state.database), salt=INSTRUCTOR_SALT).dumps({"csrf": "t"})
+    payload = {"csrf": "t", "version": instructor_version(site.state.database)}
+    cookie = URLSafeTimedSerializer(signing_key(site.state.database), salt=INSTRUCTOR_SALT).dumps(payload)
     return {"cookie": f"{INSTRUCTOR_COOKIE}={cookie}", "x-csrf-token": "t"}
 
 

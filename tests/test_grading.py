@@ -16,6 +16,7 @@ from server.exercises import load_exercises
 from server.grading import grade as grading
 from server.grading import renderer as renderer_module
 from server.grading.check import MIN_MARGIN, answers, expected, grade_patiently, margin
+from server.grading.caches import RecentImages
 from server.grading.grade import (
     MAX_SOURCE_BYTES,
     Overloaded,
@@ -27,6 +28,7 @@ from server.grading.grade import (
 )
 from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
 from server.png import decode_png
+from tests.hidden_records import current_record, spot_check
 
 EXERCISES = load_exercises()
 FIRST = EXERCISES["transparency-alpha"]
@@ -45,26 +47,43 @@ def renderer(server_url, playwright):
     renderer.close()
 
 
+def passes(configs: list, pass_mark: int) -> bool:
+    return bool(configs) and round(min(config.score for config in configs)) >= pass_mark
+
+
 @pytest.mark.parametrize("exercise_id", EXERCISES)
 def test_known_answers(renderer, exercise_id):
     """The solution scores 100, every correct rewrite passes, the starter and every wrong
     answer fail, and MIN_MARGIN points at least lie between the lowest right score and the
-    highest wrong one."""
+    highest wrong one. Graded with the seed the hidden draws' record spot-checks
+    (tests/hidden_records.py), each answer meets the recorded draws and verdicts on the
+    hidden draws alone and on the listed configurations alone."""
     exercise = EXERCISES[exercise_id]
+    record = current_record(exercise)
+    index, seed = spot_check(record)
+    drawn = len(exercise.hidden.draws)
     scores = {}
     for name, path in answers(exercise):
-        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"), seed=f"test:{path.name}")
+        # One seed for the exercise: its hidden references are rendered once, for every answer.
+        result = grade_patiently(renderer, exercise, path.read_text(encoding="utf-8"), seed=seed)
         right = expected(name, result, exercise)
         assert right, f"{exercise_id}/{path.name}: {result.summary()}"
         scores[name] = result.score
+        listed, hidden = result.configs[:-drawn], result.configs[-drawn:]
+        assert (passes(hidden, exercise.pass_mark), passes(listed, exercise.pass_mark)) == (
+            record["passes"][name][index] == "1", record["listed"][name]), f"{name}: not as recorded"
+        if name == "solution":
+            assert [{"config": config.params, "size": list(config.size)} for config in hidden] == record["draws"][index]
     lowest_right, highest_wrong = margin(scores)
     assert lowest_right - highest_wrong >= MIN_MARGIN, scores
     summary = json.loads(json.dumps(result.summary()))
-    # The listed configurations' parameters, then the hidden one's score without them.
-    assert [config.get("params") for config in summary["configs"]] == [*exercise.configs, None]
-    assert summary["configs"][-1]["hidden"] and set(summary["configs"][-1]) == {"hidden", "flip", "score"}
+    # The listed configurations' parameters, then the hidden ones' scores and sizes without them.
+    assert [config.get("params") for config in summary["configs"]] == [*exercise.configs, *[None] * drawn]
+    for shown in summary["configs"][-drawn:]:
+        assert shown["hidden"] and set(shown) == {"hidden", "size", "flip", "score"}
+        assert tuple(shown["size"]) in exercise.hidden.sizes
     for config in result.configs:
-        width, height = exercise.hidden.size if config.hidden else exercise.size
+        width, height = config.size if config.hidden else exercise.size
         for png in (config.image, config.reference, config.heatmap):
             assert decode_png(png).shape == (height, width, 4)
 
@@ -143,6 +162,12 @@ def test_a_slow_page_load_is_not_the_students_time(server_url, playwright, monke
         slow.close()
 
 
+def black_image(renderer, exercise, config, size) -> tuple[bytes, None]:
+    """The solution's image, as solution_image gives it: black here, at any size."""
+    width, height = size
+    return grading.encode_png(np.zeros((height, width, 4), np.uint8)), None
+
+
 @dataclass
 class TimedRenderer:
     """A renderer whose times are set by the test: `student` for the student's source,
@@ -163,11 +188,13 @@ class TimedRenderer:
         return self.solution
 
     def render(self, exercise, source, config, limit, size=None, role="student"):
-        seconds = self.solution if source == exercise.solution_source() else self.student
+        # The starter's hidden images take the solution's time: only the student's source is slow.
+        seconds = self.solution if source == exercise.solution_source() or role == "starter" else self.student
         if seconds > limit:
             return Render(image=None, log=None, timed_out=True, seconds=limit)
         width, height = size or exercise.size
-        image = np.zeros((height, width, 4), np.uint8)
+        # Black, as the solution draws; the starter white, so that every hidden draw tests something.
+        image = np.full((height, width, 4), 255 if role == "starter" else 0, np.uint8)
         return Render(image=image, log=None, timed_out=False, seconds=seconds)
 
 
@@ -182,8 +209,7 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
     the limit assumed, the timeout is recorded; much slower, the machine is to blame."""
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
     renderer = TimedRenderer(student=100.0, solution=solution_now, calibrated=0.1)
-    black = grading.encode_png(np.zeros((FIRST.size[1], FIRST.size[0], 4), np.uint8))
-    monkeypatch.setattr(grading, "solution_image", lambda renderer, exercise, config, size: (black, None))
+    monkeypatch.setattr(grading, "solution_image", black_image)
     if outcome == "overloaded":
         with pytest.raises(Overloaded):
             grade(renderer, FIRST, "// the student's", SEED)
@@ -195,21 +221,60 @@ def test_a_timeout_is_the_students_only_when_the_canary_is_fast(tmp_path, monkey
 
 def test_grade_reports_its_progress_after_each_configuration(tmp_path, monkeypatch):
     """What the queue shows the student while a submission is graded: the fraction of the
-    configurations rendered, rising after each of them, the hidden one last, up to 1."""
+    configurations rendered, rising after each of them, the hidden ones last, up to 1."""
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
     renderer = TimedRenderer(student=0.01, solution=0.01, calibrated=0.01)
 
-    def black(renderer, exercise, config, size):
-        width, height = size
-        return grading.encode_png(np.zeros((height, width, 4), np.uint8)), None
-
-    monkeypatch.setattr(grading, "solution_image", black)
+    monkeypatch.setattr(grading, "solution_image", black_image)
     reported = []
     result = grade(renderer, FIRST, "// the student's", SEED, progress=reported.append)
-    steps = len(FIRST.configs) + 1  # the hidden configuration last
+    steps = len(FIRST.configs) + len(FIRST.hidden.draws)  # the hidden configurations last
     assert (result.status, result.score, len(result.configs)) == ("graded", 100, steps)
     assert reported == pytest.approx([done / steps for done in range(1, steps + 1)])
     assert reported[-1] == 1
+
+
+class CountingRenderer(TimedRenderer):
+    """Renders as TimedRenderer does, and counts them; the student's source draws white
+    (wrong) in the listed configurations named in `wrong_in`, and compiles only if `compiles`."""
+
+    def __init__(self, wrong_in: set[int] = frozenset(), compiles: bool = True) -> None:
+        super().__init__(student=0.01, solution=0.01, calibrated=0.01)
+        self.wrong_in, self.compiles, self.rendered = wrong_in, compiles, []
+
+    def render(self, exercise, source, config, limit, size=None, role="student"):
+        self.rendered.append(role)
+        render = super().render(exercise, source, config, limit, size, role)
+        if role != "student":
+            return render
+        if not self.compiles:
+            return Render(image=None, log="ERROR: 0:1: syntax error", timed_out=False, seconds=0.0)
+        wrong = config in [exercise.configs[index] for index in self.wrong_in]
+        return Render(image=np.full_like(render.image, 255) if wrong else render.image, log=None,
+                      timed_out=False, seconds=render.seconds)
+
+
+def test_a_source_that_does_not_compile_costs_one_render_and_no_hidden_draw(tmp_path, monkeypatch):
+    monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
+    monkeypatch.setattr(grading, "solution_image", black_image)
+    renderer = CountingRenderer(compiles=False)
+    assert grade(renderer, FIRST, "// a typo", SEED).status == "compile-error"
+    assert renderer.rendered == ["student"]  # neither the starter's hidden images nor any other
+
+
+def test_a_verdict_only_grading_stops_at_the_first_configuration_that_fails(tmp_path, monkeypatch):
+    """The mutants' test needs only whether a source passes; a student is shown every configuration."""
+    monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
+    monkeypatch.setattr(grading, "solution_image", black_image)
+    whole, verdict = CountingRenderer(wrong_in={1}), CountingRenderer(wrong_in={1})
+    shown = grade(whole, FIRST, "// wrong in the second view", SEED)
+    stopped = grade(verdict, FIRST, "// wrong in the second view", SEED, verdict_only=True)
+    assert len(shown.configs) == len(FIRST.configs) + len(FIRST.hidden.draws) and not shown.passed
+    assert (len(stopped.configs), stopped.score, stopped.passed) == (2, 0, False)
+    assert verdict.rendered == ["student", "student"]
+    passing = CountingRenderer()
+    assert grade(passing, FIRST, "// right", SEED, verdict_only=True).configs == grade(
+        CountingRenderer(), FIRST, "// right", SEED).configs
 
 
 def test_source_over_64_kb_is_refused_unrendered():
@@ -280,15 +345,15 @@ def test_the_grader_page_refuses_outside_requests(renderer, server_url):
 
 def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, tmp_path, monkeypatch):
     monkeypatch.setenv("REALISMO_DATA", str(tmp_path))
-    monkeypatch.setattr(grading, "_hidden_references", grading.OrderedDict())  # earlier gradings drew SEED's too
+    monkeypatch.setattr(grading, "HIDDEN_REFERENCES", RecentImages(32))  # earlier gradings drew SEED's too
     png = listed_reference(renderer, FIRST, 1)
     key = grading.reference_key(FIRST, FIRST.configs[1], FIRST.size, renderer.browser_version)
     assert reference_path(FIRST, key).read_bytes() == png
     assert reference_path(FIRST, key).is_relative_to(tmp_path / "exercise-references" / FIRST.id)
-    hidden = FIRST.hidden_config(SEED)
-    hidden_png, seconds = solution_image(renderer, FIRST, hidden, FIRST.hidden.size)
+    hidden, size = FIRST.hidden_draw(SEED)
+    hidden_png, seconds = solution_image(renderer, FIRST, hidden, size)
     assert seconds is not None  # rendered now, not taken from a cache
-    assert decode_png(hidden_png).shape == (FIRST.hidden.size[1], FIRST.hidden.size[0], 4)
+    assert decode_png(hidden_png).shape == (size[1], size[0], 4)
     assert [path.name for path in reference_path(FIRST, key).parent.iterdir()] == [f"{key}.png"]  # not on disk
 
     class NoBrowser:  # the second time, nothing is rendered
@@ -298,40 +363,98 @@ def test_references_are_cached_on_disk_and_the_hidden_ones_in_memory(renderer, t
             raise AssertionError("rendered again")
 
     assert listed_reference(NoBrowser(), FIRST, 1) == png
-    assert solution_image(NoBrowser(), FIRST, hidden, FIRST.hidden.size) == (hidden_png, None)
+    assert solution_image(NoBrowser(), FIRST, hidden, size) == (hidden_png, None)
     image = decode_png(png)
     assert image.shape == (FIRST.size[1], FIRST.size[0], 4) and len(np.unique(image.reshape(-1, 4), axis=0)) > 16
 
 
-def test_the_hidden_configuration_is_drawn_from_the_submission_id_within_the_ranges():
+def test_the_hidden_configurations_are_drawn_from_the_submission_id_within_the_ranges():
     """The same id draws the same configuration (a deferred grading meets it again), other ids
-    other ones, each value within the exercise's ranges and valid for the lesson."""
+    other ones, each value within the exercise's ranges and valid for the lesson, at each of
+    the sizes, every one larger than the listed."""
     for exercise in EXERCISES.values():
-        drawn = [exercise.hidden_config(f"id-{index}") for index in range(40)]
-        assert exercise.hidden_config("id-0") == drawn[0]
-        assert len({json.dumps(config, sort_keys=True) for config in drawn}) > 30
-        for config in drawn:
-            assert set(config) == set(exercise.hidden.ranges)
-            for name, value in config.items():
-                bounds = exercise.hidden.ranges[name]
-                param = exercise.hidden.params[name]
-                if param.type in ("number", "int"):
-                    assert bounds[0] <= value <= bounds[1]
-                    assert abs(value / param.step - round(value / param.step)) < 1e-6  # on the slider's steps
-                else:
-                    assert value in bounds
-        assert exercise.hidden.size != exercise.size
+        assert len(exercise.hidden.draws) >= 2
+        assert all(width > exercise.size[0] and height > exercise.size[1] for width, height in exercise.hidden.sizes)
+        for index, ranges in enumerate(exercise.hidden.draws):
+            drawn = [exercise.hidden_draw(f"id-{seed}", index) for seed in range(40)]
+            assert exercise.hidden_draw("id-0", index) == drawn[0]
+            assert len({json.dumps(config, sort_keys=True) for config, _ in drawn}) > 30
+            assert {size for _, size in drawn} == set(exercise.hidden.sizes)
+            assert all(set(config) == set(ranges) for config, _ in drawn)
+            check_within(exercise, ranges, [config for config, _ in drawn])
 
 
-def test_a_shader_fitted_to_the_listed_configurations_fails_the_hidden_one(renderer):
+def check_within(exercise, ranges: dict, drawn: list[dict]) -> None:
+    for config in drawn:
+        for name, value in config.items():
+            bounds = ranges[name]
+            param = exercise.hidden.params[name]
+            if param.type in ("number", "int"):
+                assert bounds[0] <= value <= bounds[1]
+                assert abs(value / param.step - round(value / param.step)) < 1e-6  # on the slider's steps
+            else:
+                assert value in bounds
+
+
+def test_a_shader_fitted_to_the_listed_configurations_fails_the_hidden_ones(renderer):
     """A cheat that knows every alpha the listed configurations show (theirs and the other
-    cubes') draws those right and any other one wrong: only the hidden configuration,
-    whose alpha is drawn at random, catches it."""
+    cubes') draws those right and any other one wrong: only the hidden configurations,
+    whose alphas are drawn at random, catch it (a hidden draw may land on a shown alpha;
+    the others fail it)."""
     shown = sorted({0.3, 0.5, 0.7, *(config["alpha"] for config in FIRST.configs)})
     known = " || ".join(f"abs(material.alpha - {alpha:.2f}) < 0.001" for alpha in shown)
     fitted = FIRST.solution_source().replace("material.alpha);", f"({known}) ? material.alpha : 1.0 - material.alpha);")
-    assert round(FIRST.hidden_config(SEED)["alpha"], 2) not in shown
     result = grade(renderer, FIRST, fitted, SEED)
-    listed, hidden = result.configs[:-1], result.configs[-1]
+    drawn = len(FIRST.hidden.draws)
+    listed, hidden = result.configs[:-drawn], result.configs[-drawn:]
     assert [config.score for config in listed] == [100] * len(FIRST.configs)
-    assert hidden.hidden and hidden.score < FIRST.pass_mark and not result.passed
+    unseen = [config for config in hidden if round(config.params["alpha"], 2) not in shown]
+    assert all(config.hidden for config in hidden) and unseen
+    assert min(config.score for config in unseen) < FIRST.pass_mark and not result.passed
+
+
+def is_tested_alpha(alpha: float) -> bool:
+    return round(alpha * 100) % 3 == 0
+
+
+class DrawnByRole:
+    """A renderer whose solution and starter draw the same image unless alpha is a multiple
+    of 0.03 (elsewhere the draw tests nothing), and different ones there."""
+
+    browser_version = "test"
+
+    def __init__(self) -> None:
+        self.drawn: list[tuple[str, float]] = []
+
+    def render(self, exercise, source, config, limit, size, role="student") -> Render:
+        self.drawn.append((role, config["alpha"]))
+        value = 200 if role == "solution" and is_tested_alpha(config["alpha"]) else 40
+        return Render(np.full((size[1], size[0], 4), value, np.uint8), None, False, 0.001)
+
+
+def test_a_draw_that_tests_nothing_is_drawn_again_from_the_seed(monkeypatch):
+    monkeypatch.setattr(grading, "HIDDEN_REFERENCES", RecentImages(64))
+    renderer = DrawnByRole()
+    kept = grading.hidden_draws(renderer, FIRST, SEED)
+    assert len(kept) == len(FIRST.hidden.draws) and all(is_tested_alpha(image.config["alpha"]) for image, _, _ in kept)
+    # Each draw's tries, in the seed's own order, up to the first that tests something: nothing random.
+    expected = []
+    for draw in range(len(FIRST.hidden.draws)):
+        for attempt in range(grading.MAX_REDRAWS):
+            expected.append(alpha := FIRST.hidden_draw(f"{SEED}:{draw}:{attempt}", draw)[0]["alpha"])
+            if is_tested_alpha(alpha):
+                break
+    assert [alpha for role, alpha in renderer.drawn if role == "starter"] == expected
+    assert len(expected) > len(FIRST.hidden.draws)  # some were drawn again
+    monkeypatch.setattr(grading, "HIDDEN_REFERENCES", RecentImages(64))
+    assert [image for image, _, _ in grading.hidden_draws(DrawnByRole(), FIRST, SEED)] == [image for image, _, _ in kept]
+
+
+def test_an_exercise_whose_draws_never_test_anything_is_an_error_not_a_pass(monkeypatch):
+    class SameForAll(DrawnByRole):
+        def render(self, exercise, source, config, limit, size, role="student") -> Render:
+            return Render(np.zeros((size[1], size[0], 4), np.uint8), None, False, 0.001)
+
+    monkeypatch.setattr(grading, "HIDDEN_REFERENCES", RecentImages(64))
+    with pytest.raises(RuntimeError, match="show no difference between the solution and the starter"):
+        grading.hidden_draws(SameForAll(), FIRST, SEED)

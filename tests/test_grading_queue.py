@@ -37,7 +37,7 @@ from tools.live_server import grader_process, server_process
 EXERCISES = load_exercises()
 EXERCISE = EXERCISES["transparency-alpha"]  # the first exercise written, 3 configurations at 256×192
 SUBMIT = f"/api/exercises/{EXERCISE.id}/submissions"
-GRADE_SECONDS = 120  # twenty gradings on a busy 2-core machine
+GRADE_SECONDS = 600  # a guard against a grader that hangs, never a speed test (tools/bench_grading.py measures)
 
 
 def queue_in(data: Path) -> GradingQueue:
@@ -151,6 +151,7 @@ def test_without_a_cookie_the_address_has_a_higher_cap(client, monkeypatch):
 
 def test_a_full_queue_answers_503_and_keeps_nothing(client, tmp_path, monkeypatch):
     monkeypatch.setenv("REALISMO_MAX_QUEUE", "4")
+    client.app.state.queue.anonymous_share = 1.0  # the whole queue's own cap (the share's: test_class_safety.py)
     for student in range(4):
         as_student(client, f"{student:032x}")
         assert client.post(SUBMIT, json={"source": "void main() {}"}).status_code == 202
@@ -291,11 +292,12 @@ def the_solution_goes_queued_grading_done_with_100(url: str) -> None:
     assert seen >= {"grading", "done"}
     result = answer["result"]
     assert result["status"] == "graded" and result["score"] == 100 and result["passed"] is True
-    assert len(answer["images"]) == len(EXERCISE.configs) + 1  # and the hidden one
-    assert "params" not in result["configs"][-1] and result["configs"][-1]["hidden"]
+    drawn = len(EXERCISE.hidden.draws)
+    assert len(answer["images"]) == len(EXERCISE.configs) + drawn  # and the hidden ones
+    assert all("params" not in config and config["hidden"] for config in result["configs"][-drawn:])
     for index, images in enumerate(answer["images"]):
-        hidden = index == len(EXERCISE.configs)
-        width, height = EXERCISE.hidden.size if hidden else EXERCISE.size
+        hidden = index >= len(EXERCISE.configs)
+        width, height = result["configs"][index]["size"] if hidden else EXERCISE.size
         pngs = {kind: httpx2.get(url + path, timeout=10) for kind, path in images.items()}
         assert all(response.status_code == 200 for response in pngs.values())
         assert all(decode_png(response.content).shape == (height, width, 4) for response in pngs.values())
@@ -306,11 +308,14 @@ def the_solution_goes_queued_grading_done_with_100(url: str) -> None:
 
 def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:
     """One loops forever (a grader is stuck for the time limit, then replaces its browser), one
-    does not compile; the rest alternate two sources, so that each grader keeps both pages
-    warm and the file stays short: what is tested is the queue, not the speed of a page load."""
+    does not compile; then the solution and a wrong answer in turn, twice each, so that each
+    grader keeps both pages warm, and fourteen more that do not compile, each its own source
+    (a grading each, at a fraction of a full one's cost): what is tested is the queue, not
+    the speed of a grading."""
     answers = [EXERCISE.solution_source(), EXERCISE.wrong[0].read_text()]
     broken = EXERCISE.solution_source().replace("material.alpha);", "material.alpha)")
-    sources = [ENDLESS, broken, *(answers[i % len(answers)] for i in range(18))]
+    typos = [f"{broken}\n// typo {number}\n" for number in range(14)]
+    sources = [ENDLESS, broken, *(answers[i % len(answers)] for i in range(4)), *typos]
     with ThreadPoolExecutor(max_workers=20) as pool:
         acknowledged = list(pool.map(lambda source: submit(url, source), sources))
     ids = [answer["id"] for answer in acknowledged]
@@ -329,11 +334,12 @@ def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:
     assert "syntax error" in does_not_compile["log"]
     for source, submission in zip(sources[2:], ids[2:]):
         result = done[submission]["result"]
-        assert result["status"] == "graded"
-        if source == answers[0]:
-            assert result["score"] == 100
+        if source in typos:
+            assert (result["status"], result["score"]) == ("compile-error", 0)
+        elif source == answers[0]:
+            assert (result["status"], result["score"]) == ("graded", 100)
         else:
-            assert result["score"] < EXERCISE.pass_mark, (submission, result)
+            assert result["status"] == "graded" and result["score"] < EXERCISE.pass_mark, (submission, result)
 
 
 def test_a_sigkill_loses_no_acknowledged_submission_and_grades_none_twice(tmp_path):

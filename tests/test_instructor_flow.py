@@ -89,7 +89,7 @@ def test_a_class_from_creation_to_the_moodle_csv(browser, tmp_path):
             row.get_by_role("link").click()
             teacher.wait_for_url(re.compile(rf".*/instructor/students/\d+/exercises/{EXERCISE.id}.*"))
             images = teacher.locator(".submission-images img")
-            assert images.count() == 3 * (len(EXERCISE.configs) + 1)
+            assert images.count() == 3 * (len(EXERCISE.configs) + len(EXERCISE.hidden.draws))
             teacher.wait_for_function(
                 "() => [...document.querySelectorAll('.submission-images img')].every((i) => i.complete "
                 "&& i.naturalWidth > 0)", timeout=30_000)

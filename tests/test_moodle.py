@@ -37,7 +37,7 @@ def test_the_same_grades_come_back_on_each_exercises_scale():
     assert rows == [
         ["al100001", "Ana María Peñalver Muñoz", "8.75", "2.50"],
         ["al100002", "García, José \"Pepe\"", "0.00", NO_GRADE],
-        ["al100003", "Inés\nÑúñez", NO_GRADE, NO_GRADE],  # an exercise missing from scores: no submission
+        ["al100003", "Inés Ñúñez", NO_GRADE, NO_GRADE],  # a line break kept from an old record: a space
     ]
     assert left_out == []
     assert all(len(row) == len(header) for row in rows)  # Moodle refuses a file whose rows differ

@@ -126,8 +126,8 @@ def renderer(server_url, playwright):
 
 
 def grading_cases() -> list[tuple[dict, tuple[int, int]]]:
-    """The exercise's configurations at its size, and two hidden ones at the hidden size."""
-    hidden = [(EXERCISE.hidden_config(f"oracle:{seed}"), EXERCISE.hidden.size) for seed in (1, 2)]
+    """The exercise's configurations at its size, and two hidden ones at their drawn sizes."""
+    hidden = [EXERCISE.hidden_draw(f"oracle:{seed}") for seed in (1, 2)]
     return [*((config, EXERCISE.size) for config in EXERCISE.configs), *hidden]
 
 

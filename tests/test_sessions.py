@@ -14,8 +14,7 @@ from itsdangerous import URLSafeTimedSerializer
 
 from server import admin, sessions
 from server.app import create_app
-from server.instructor_auth import (MAX_FAILURES, require_instructor_api, require_instructor_csrf,
-                                    require_instructor_page)
+from server.instructor_auth import require_instructor_api, require_instructor_csrf, require_instructor_page
 from server.sessions import (INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, INSTRUCTOR_SESSION_SECONDS, STUDENT_COOKIE,
                              STUDENT_SALT, signing_key)
 from server.tables import settings
@@ -145,11 +144,12 @@ def test_altered_foreign_expired_and_student_cookies_are_refused(app, client):
     assert refused(client, altered)
     assert refused(client, URLSafeTimedSerializer(b"another key", salt=INSTRUCTOR_SALT).dumps({"csrf": "x"}))
     key = signing_key(app.state.database)
+    version = sessions.instructor_version(app.state.database)
 
     def signed_ago(seconds: int) -> str:
         with pytest.MonkeyPatch.context() as patch:  # itsdangerous stamps the time.time() of signing
             patch.setattr(time, "time", lambda now=time.time(): now - seconds)
-            return URLSafeTimedSerializer(key, salt=INSTRUCTOR_SALT).dumps({"csrf": "x"})
+            return URLSafeTimedSerializer(key, salt=INSTRUCTOR_SALT).dumps({"csrf": "x", "version": version})
 
     assert not refused(client, signed_ago(INSTRUCTOR_SESSION_SECONDS - 60))
     assert refused(client, signed_ago(INSTRUCTOR_SESSION_SECONDS + 60))  # whatever the browser still sends
@@ -193,12 +193,20 @@ def test_a_change_needs_the_sessions_token_in_the_form_or_the_header(app, client
     assert client.post("/instructor/test-change", headers={"X-CSRF-Token": token}).json() == {"changed": True}
 
 
-def test_guessing_the_secret_is_throttled(client):
-    for _ in range(MAX_FAILURES):
-        assert sign_in(client, "guess").status_code == 401
-    throttled = sign_in(client)  # even the right secret, until the window has passed
-    assert throttled.status_code == 429 and int(throttled.headers["retry-after"]) > 0
-    assert "Demasiados intentos fallidos" in throttled.text
+def test_wrong_secrets_are_answered_ever_later_and_the_right_one_at_once(app, client):
+    """A lab's student cannot lock the instructor out: after any number of wrong secrets
+    from the lab's address, the right one signs in, and is held back for no time at all."""
+    held_back: list[float] = []
+
+    async def sleep(seconds: float) -> None:
+        held_back.append(seconds)
+
+    app.state.sleep = sleep
+    for _ in range(12):
+        assert sign_in(client, "a guess of a student").status_code == 401
+    assert held_back[:3] == [0, 0, 0] and held_back[3:7] == [1, 2, 4, 8] and held_back[7:] == [10] * 5
+    assert sign_in(client).status_code == 303
+    assert len(held_back) == 12
 
 
 def test_a_secret_is_drawn_on_the_first_start_and_only_its_hash_kept(database_url, monkeypatch):
@@ -209,8 +217,8 @@ def test_a_secret_is_drawn_on_the_first_start_and_only_its_hash_kept(database_ur
     with first.state.database.connect() as connection:
         stored = dict(connection.execute(sa.select(settings.c.name, settings.c.value)).all())
     assert stored["instructor-secret-hash"].startswith("scrypt$") and secret not in stored["instructor-secret-hash"]
-    assert sessions.instructor_secret_matches(first.state.database, secret)
-    assert not sessions.instructor_secret_matches(first.state.database, secret + "x")
+    assert sessions.instructor_secret_matches(first.state.database, first.state.settings, secret)
+    assert not sessions.instructor_secret_matches(first.state.database, first.state.settings, secret + "x")
 
     second = create_app(database_url=database_url)  # another start, or another server on the same database
     assert second.state.new_instructor_secret is None
@@ -230,8 +238,8 @@ def test_the_variables_win_over_the_database(database_url, monkeypatch):
     app = create_app(database_url=database_url)
     assert app.state.new_instructor_secret is None  # the variable is the secret
     assert signing_key(app.state.database) == b"a key from the environment"
-    assert sessions.instructor_secret_matches(app.state.database, SECRET)
-    assert not sessions.instructor_secret_matches(app.state.database, SECRET[:-1])
+    assert sessions.instructor_secret_matches(app.state.database, app.state.settings, SECRET)
+    assert not sessions.instructor_secret_matches(app.state.database, app.state.settings, SECRET[:-1])
 
 
 def test_a_lost_secret_is_replaced_from_the_command_line(database_url, monkeypatch, tmp_path, capsys):
@@ -242,5 +250,5 @@ def test_a_lost_secret_is_replaced_from_the_command_line(database_url, monkeypat
     assert admin.main(["new-instructor-secret"]) == 0
     new = re.search(r"Secreto de profesor: (\S+) \(guárdalo", capsys.readouterr().out).group(1)
     assert new != old
-    assert sessions.instructor_secret_matches(app.state.database, new)
-    assert not sessions.instructor_secret_matches(app.state.database, old)  # the lost one stops working
+    assert sessions.instructor_secret_matches(app.state.database, app.state.settings, new)
+    assert not sessions.instructor_secret_matches(app.state.database, app.state.settings, old)  # the lost one stops working

@@ -85,7 +85,9 @@ def test_a_data_directory_from_before_the_database_keeps_its_submissions_and_res
     ids = _old_data_directory(tmp_path)
     monkeypatch.setenv(DATA_VARIABLE, str(tmp_path))
     monkeypatch.delenv(QUEUE_VARIABLE, raising=False)
-    with TestClient(create_app(database_url=f"sqlite:///{tmp_path / SQLITE_FILE}")) as client:
+    # The server starts the day after the old one's last submission: none is old enough to prune.
+    the_next_day = datetime(2026, 11, 4, 12, tzinfo=timezone.utc)
+    with TestClient(create_app(database_url=f"sqlite:///{tmp_path / SQLITE_FILE}", clock=lambda: the_next_day)) as client:
         graded = client.get(f"/api/submissions/{ids['graded']}").json()
         assert graded["status"] == "done" and graded["result"]["score"] == 72
         assert graded["images"][0]["heatmap"] == f"/api/submissions/{ids['graded']}/heatmap/0.png"

@@ -44,21 +44,22 @@ def margin(scores: dict[str, int]) -> tuple[int, int]:
             max(score for name, score in scores.items() if not is_right(name)))
 
 
-def grade_patiently(renderer: Renderer, exercise: Exercise, source: str, seed: str, tries: int = 3) -> GradeResult:
+def grade_patiently(renderer: Renderer, exercise: Exercise, source: str, seed: str, tries: int = 3,
+                    verdict_only: bool = False) -> GradeResult:
     """As the queue does with a busy machine: graded again after a pause, the limit recalibrated."""
     for attempt in range(1, tries):
         try:
-            return grade(renderer, exercise, source, seed)
+            return grade(renderer, exercise, source, seed, verdict_only=verdict_only)
         except Overloaded:
             time.sleep(2 * attempt)
-    return grade(renderer, exercise, source, seed)  # the last try's Overloaded goes on to the caller
+    return grade(renderer, exercise, source, seed, verdict_only=verdict_only)  # the last Overloaded goes on
 
 
 def check(renderer: Renderer, exercise: Exercise) -> bool:
     width, height = exercise.size
-    hidden_width, hidden_height = exercise.hidden.size
-    print(f"{exercise.id}: {exercise.lesson}, {len(exercise.configs)} configurations at {width}×{height} and [h] one "
-          f"drawn at random at {hidden_width}×{hidden_height}, pass mark {exercise.pass_mark}")
+    sizes = ", ".join(f"{hidden_width}×{hidden_height}" for hidden_width, hidden_height in exercise.hidden.sizes)
+    print(f"{exercise.id}: {exercise.lesson}, {len(exercise.configs)} configurations at {width}×{height} and [h] "
+          f"{len(exercise.hidden.draws)} drawn at random at one of {sizes}, pass mark {exercise.pass_mark}")
     good = True
     scores = {}
     for name, path in answers(exercise):

@@ -2,10 +2,16 @@
 
 Each configuration's mean FLIP f maps to a score: f <= F_EQUAL is 100, f >= F_WRONG is 0,
 linear between. The exercise's score is the minimum over its configurations, rounded:
-the listed ones and one drawn at random for the submission (graded_images). They exist
+the listed ones and those drawn at random for the submission (hidden_draws: one for each of
+the exercise's hidden draws, two by default), each at a canvas size drawn too. They exist
 so that a shader right in one view and wrong in another (hard-coded to one camera, right
-only for PCF 1×1, fitted to the listed lights) does not pass, and a mean would let two
-good images carry a wrong one.
+only for PCF 1×1, fitted to the listed lights or to the listed canvas) does not pass, and
+a mean would let two good images carry a wrong one. A hidden draw is kept only where it
+tests something: where the solution's image differs from the starter's by more than
+F_WRONG (a draw that shows only the sky would pass anything); otherwise another is drawn,
+deterministically from the seed, so that a re-grading meets the same ones. The offline
+check (hidden_check.py) asks, over 40 seeds per exercise, that every known wrong answer
+fail the hidden draws alone on 39 of them at least.
 
 Calibration (`python -m server.grading check --all`, SwiftShader, 256×192): the
 solution's FLIP is exactly 0 in every configuration of every exercise (the same renderer
@@ -27,8 +33,7 @@ import functools
 import hashlib
 import json
 import os
-from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,7 +50,8 @@ import flip_evaluator  # noqa: E402  (after OMP_NUM_THREADS, which OpenMP reads 
 import numpy as np
 
 from server.exercises import Exercise
-from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Renderer, site_digest
+from server.grading.caches import RecentImages, locked_cache
+from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, site_digest
 from server.i18n import both_languages
 from server.png import decode_png, encode_png
 from server.storage import data_dir, write_atomically
@@ -58,6 +64,7 @@ MAX_SOURCE_BYTES = 65536
 # would not have been given a limit this much longer than the one the student had:
 # otherwise the machine is what got slower (one render's own noise is well under 1.5×).
 CANARY_TOLERANCE = 1.5
+MAX_REDRAWS = 12  # draws that show nothing the answer changes, before the exercise is deemed broken
 
 
 class Overloaded(Exception):
@@ -72,10 +79,11 @@ class ConfigResult:
     image: bytes  # PNGs: the student's render, the solution's, and the FLIP error map (magma)
     reference: bytes
     heatmap: bytes
-    hidden: bool = False  # the configuration drawn at random: its parameters are not shown
+    hidden: bool = False  # a configuration drawn at random: its parameters are not shown, its size is
+    size: tuple[int, int] | None = None
 
     def summary(self) -> dict:
-        shown = {"hidden": True} if self.hidden else {"params": self.params}
+        shown = {"hidden": True, "size": list(self.size)} if self.hidden else {"params": self.params}
         return {**shown, "flip": round(self.flip, 6), "score": round(self.score, 2)}
 
 
@@ -85,10 +93,10 @@ class GradeResult:
     score: int  # 0..100
     passed: bool
     log: str | None  # compile log, or the timeout message
-    configs: list[ConfigResult]  # the exercise's configurations in order, then the hidden one
+    configs: list[ConfigResult]  # the exercise's configurations in order, then the hidden ones
 
     def summary(self) -> dict:
-        """JSON-able, without the PNG bytes, and without the hidden configuration's parameters."""
+        """JSON-able, without the PNG bytes, and without the hidden configurations' parameters."""
         configs = [config.summary() for config in self.configs]
         return {"status": self.status, "score": self.score, "passed": self.passed, "log": self.log, "configs": configs}
 
@@ -102,11 +110,29 @@ class Graded:
     hidden: bool
 
 
-def graded_images(exercise: Exercise, seed: str) -> list[Graded]:
-    """The exercise's configurations at its size, then the one drawn for `seed` (the
-    submission's id) at the second size."""
-    listed = [Graded(dict(config), exercise.size, False) for config in exercise.configs]
-    return [*listed, Graded(exercise.hidden_config(seed), exercise.hidden.size, True)]
+def listed_images(exercise: Exercise) -> list[Graded]:
+    """The exercise's configurations at its size."""
+    return [Graded(dict(config), exercise.size, False) for config in exercise.configs]
+
+
+def hidden_draws(renderer: Renderer, exercise: Exercise, seed: str) -> list[tuple[Graded, bytes, float | None]]:
+    """The configurations of the exercise's hidden draws for `seed` (the submission's id),
+    each with the solution's PNG there and the seconds its render took (None from a cache).
+    A draw is kept only where the solution's image and the starter's differ by more than
+    F_WRONG; else the next of the seed's draws is tried."""
+    kept = []
+    for draw in range(len(exercise.hidden.draws)):
+        for attempt in range(MAX_REDRAWS):
+            config, size = exercise.hidden_draw(f"{seed}:{draw}:{attempt}", draw)
+            reference, seconds = solution_image(renderer, exercise, config, size)
+            starter = starter_image(renderer, exercise, config, size)
+            if comparer().submit(mean_flip, reference, starter).result() > F_WRONG:
+                kept.append((Graded(config, size, True), reference, seconds))
+                break
+        else:
+            raise RuntimeError(f"{exercise.id}: {MAX_REDRAWS} hidden draws for {seed!r} in a row show no "
+                               "difference between the solution and the starter: widen [hidden]'s ranges")
+    return kept
 
 
 def config_score(flip: float) -> float:
@@ -123,11 +149,16 @@ def _heat(error_map: np.ndarray) -> np.ndarray:
     return np.dstack([heat, np.full(heat.shape[:2], 255, np.uint8)])
 
 
-@functools.cache
+@locked_cache()
 def _no_error_colour() -> np.ndarray:
     """The error map's colour where two images agree: FLIP's own answer for two equal images."""
     flat = np.zeros((8, 8, 3), np.float32)
     return _heat(flip_evaluator.evaluate(flat, flat, "LDR")[0])[0, 0]
+
+
+def mean_flip(reference: bytes, test: bytes) -> float:
+    """Two PNGs' mean FLIP (in a comparing process: FLIP holds the GIL)."""
+    return compare(decode_png(reference), decode_png(test))[0]
 
 
 def compare(reference: np.ndarray, test: np.ndarray) -> tuple[float, np.ndarray]:
@@ -149,21 +180,24 @@ def _message(key: str, **values: object) -> str:
 
 
 def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
-          floor: float = TIME_LIMIT_FLOOR, progress: Callable[[float], None] | None = None) -> GradeResult:
-    """`seed` draws the hidden configuration (the queue gives the submission's id);
-    `progress` is told the fraction of the configurations rendered, the hidden one
-    included, after each (the queue shows it to the student).
+          floor: float = TIME_LIMIT_FLOOR, progress: Callable[[float], None] | None = None,
+          verdict_only: bool = False) -> GradeResult:
+    """`seed` draws the hidden configurations (the queue gives the submission's id);
+    `progress` is told the fraction of the configurations rendered, the hidden ones
+    included, after each (the queue shows it to the student). With `verdict_only` the
+    grading stops at the first configuration that fails, each compared before the next is
+    drawn: for a check that needs only whether a source passes (the mutants' test), never
+    for a student, who is shown every configuration.
     Raises Overloaded when the student's shader ran out of time only because the machine
     is busy: the canary, the solution rendered again on the new browser, was slow too."""
     if len(source.encode("utf-8")) > MAX_SOURCE_BYTES:
         return _failed("too-large", _message("grading.too-large", limit=MAX_SOURCE_BYTES // 1024))
-    images = graded_images(exercise, seed)
-    references = [solution_image(renderer, exercise, image.config, image.size) for image in images]
+    count = len(exercise.configs) + len(exercise.hidden.draws)
     listed_limit = renderer.time_limit(exercise, floor)
     # Each configuration is compared in another process while the browser draws the next one.
-    scored = []
-    for image, (reference, solution_seconds) in zip(images, references):
-        # The hidden configuration was not calibrated: the solution's own render of it
+    comparisons = []
+    for image, reference, solution_seconds in to_grade(renderer, exercise, seed):
+        # A hidden configuration was not calibrated: the solution's own render of it
         # (when it was not cached) may give it a longer limit, never a shorter one.
         limit = max(listed_limit, TIME_LIMIT_FACTOR * (solution_seconds or 0.0))
         render = renderer.render(exercise, source, image.config, limit, image.size)
@@ -174,32 +208,48 @@ def grade(renderer: Renderer, exercise: Exercise, source: str, seed: str,
             return _failed("timeout", _message("grading.timeout", seconds=f"{limit:.1f}"))
         if render.image is None:
             return _failed("compile-error", render.log)
-        scored.append(_comparer().submit(_scored, image, reference, render.image))
+        comparisons.append(comparer().submit(scored, image, reference, render.image))
+        if verdict_only and round(comparisons[-1].result().score) < exercise.pass_mark:
+            break  # the minimum is below the pass mark whatever the rest score
         if progress is not None:
-            progress(len(scored) / len(images))
-    configs = [future.result() for future in scored]
+            progress(len(comparisons) / count)
+    configs = [future.result() for future in comparisons]
     score = round(min(config.score for config in configs))
     return GradeResult(status="graded", score=score, passed=score >= exercise.pass_mark, log=None, configs=configs)
 
 
-@functools.cache
-def _comparer() -> ProcessPoolExecutor:
+def to_grade(renderer: Renderer, exercise: Exercise, seed: str) -> Iterator[tuple[Graded, bytes, float | None]]:
+    """The listed configurations with the solution's images, then the hidden draws. These are
+    drawn only once the student's shader has rendered the listed ones: a source that does
+    not compile costs one render, not the dozen of the hidden draws' solution and starter."""
+    for image in listed_images(exercise):
+        yield (image, *solution_image(renderer, exercise, image.config, image.size))
+    yield from hidden_draws(renderer, exercise, seed)
+
+
+@locked_cache()
+def comparer() -> ProcessPoolExecutor:
+    """The comparing processes, started once whichever grader thread asks first."""
     return start_workers(COMPARING_PROCESSES)
 
 
-def _scored(image: Graded, reference: bytes, render: np.ndarray) -> ConfigResult:
+def scored(image: Graded, reference: bytes, render: np.ndarray) -> ConfigResult:
     flip, heatmap = compare(decode_png(reference), render)
     return ConfigResult(dict(image.config), flip, config_score(flip), encode_png(render), reference,
-                        encode_png(heatmap), image.hidden)
+                        encode_png(heatmap), image.hidden, image.size)
 
 
-def reference_key(exercise: Exercise, config: dict, size: tuple[int, int], browser_version: str) -> str:
-    """A content hash of everything the solution's image depends on: an edited lesson,
-    solution, configuration or binding of uniforms, or another Chromium, is another key,
-    never a stale image."""
-    described = json.dumps({"config": config, "size": list(size), "lesson": exercise.lesson, "shader": exercise.shader,
-                            "uniforms": exercise.uniforms(), "browser": browser_version}, sort_keys=True)
-    digest = hashlib.sha256(site_digest() + exercise.solution.read_bytes() + described.encode())
+def reference_key(exercise: Exercise, config: dict, size: tuple[int, int], browser_version: str,
+                  role: str = "solution") -> str:
+    """A content hash of everything the solution's (or, as `role`, the starter's) image
+    depends on: an edited lesson, shader, configuration or binding of uniforms, or another
+    Chromium, is another key, never a stale image."""
+    described = {"config": config, "size": list(size), "lesson": exercise.lesson, "shader": exercise.shader,
+                 "uniforms": exercise.uniforms(), "browser": browser_version}
+    source = exercise.solution if role == "solution" else exercise.starter
+    if role != "solution":
+        described["role"] = role
+    digest = hashlib.sha256(site_digest() + source.read_bytes() + json.dumps(described, sort_keys=True).encode())
     return digest.hexdigest()[:32]
 
 
@@ -207,11 +257,10 @@ def reference_path(exercise: Exercise, key: str) -> Path:
     return data_dir() / "exercise-references" / exercise.id / f"{key}.png"
 
 
-# The hidden configurations' references, by key: one per submission, so they are kept in
-# memory (for a submission graded again after a deferral), not on disk; the result keeps
-# its own copy of the PNG.
-HIDDEN_REFERENCES = 32
-_hidden_references: OrderedDict[str, bytes] = OrderedDict()
+# The hidden configurations' images of the solution and the starter, by key: new for each
+# submission, so they are kept in memory (for a submission graded again after a deferral),
+# not on disk; the result keeps its own copy of the solution's PNG.
+HIDDEN_REFERENCES = RecentImages(64)
 
 
 def listed_reference(renderer: Renderer, exercise: Exercise, index: int) -> bytes:
@@ -227,18 +276,34 @@ def solution_image(renderer: Renderer, exercise: Exercise, config: dict, size: t
     path = reference_path(exercise, key)
     if listed and path.is_file():
         return path.read_bytes(), None
-    if not listed and key in _hidden_references:
-        _hidden_references.move_to_end(key)
-        return _hidden_references[key], None
-    render = renderer.render(exercise, exercise.solution_source(), config, SOLUTION_TIMEOUT, size, role="solution")
-    if render.image is None:
-        problem = "timed out" if render.timed_out else render.log
-        raise RuntimeError(f"the solution of {exercise.id} does not render in {config} at {size}: {problem}")
+    cached = None if listed else HIDDEN_REFERENCES.get(key)
+    if cached is not None:
+        return cached, None
+    render = _drawn(renderer, exercise, "solution", config, size)
     png = encode_png(render.image)
     if listed:
         write_atomically(path, png)
     else:
-        _hidden_references[key] = png
-        while len(_hidden_references) > HIDDEN_REFERENCES:
-            _hidden_references.popitem(last=False)
+        HIDDEN_REFERENCES.put(key, png)
     return png, render.seconds
+
+
+def starter_image(renderer: Renderer, exercise: Exercise, config: dict, size: tuple[int, int]) -> bytes:
+    """The starter's PNG in `config` at `size`: what an answer that changes nothing draws."""
+    key = reference_key(exercise, config, size, renderer.browser_version, role="starter")
+    cached = HIDDEN_REFERENCES.get(key)
+    if cached is not None:
+        return cached
+    png = encode_png(_drawn(renderer, exercise, "starter", config, size).image)
+    HIDDEN_REFERENCES.put(key, png)
+    return png
+
+
+def _drawn(renderer: Renderer, exercise: Exercise, role: str, config: dict, size: tuple[int, int]) -> Render:
+    """The solution's or the starter's render, on the page of its role that keeps it compiled."""
+    source = exercise.solution_source() if role == "solution" else exercise.starter_source()
+    render = renderer.render(exercise, source, config, SOLUTION_TIMEOUT, size, role=role)
+    if render.image is None:
+        problem = "timed out" if render.timed_out else render.log
+        raise RuntimeError(f"the {role} of {exercise.id} does not render in {config} at {size}: {problem}")
+    return render

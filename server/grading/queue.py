@@ -34,9 +34,12 @@ Exactly once, nothing lost:
   canary was slow too) gives its attempt back and is scheduled again after a backoff.
 
 Bounded, and cheap to ask about:
-- a client (a cookie's id, or an address without one) has at most REALISMO_MAX_PENDING
-  submissions queued or grading (REALISMO_MAX_PENDING_ADDRESS for an address), and the
-  whole queue at most REALISMO_MAX_QUEUE: past either, `submit` raises QueueFull;
+- a client (a student, or an anonymous visitor's cookie) has at most REALISMO_MAX_PENDING
+  submissions queued or grading; the anonymous ones from one address, whatever cookie each
+  carries (or none), at most REALISMO_MAX_PENDING_ADDRESS together; the anonymous ones at
+  most `anonymous_share` of the whole queue (REALISMO_ANONYMOUS_SHARE), so that a class's
+  students always find room; and the whole queue at most REALISMO_MAX_QUEUE. Past any of
+  them, `submit` raises QueueFull;
 - the queue position is kept in two counters, `sequence` (the submissions acknowledged)
   and `started` (those a grader has begun), so a status costs the same with one pending
   task or a thousand: Huey's pending list is never read on the request path.
@@ -81,7 +84,7 @@ MAX_ATTEMPTS = 3
 MAX_DEFERRALS = 10  # a machine busy for this long is the server's problem: an «error», said as such
 BACKOFF_SECONDS = (2.0, 60.0)  # the first deferral's delay, doubled each time up to the second
 LIMITS = {"REALISMO_MAX_PENDING": 3, "REALISMO_MAX_PENDING_ADDRESS": 30, "REALISMO_MAX_QUEUE": 500}
-RETRY_AFTER_SECONDS = {"client": 5, "queue": 30}
+RETRY_AFTER_SECONDS = {"client": 5, "address": 10, "anonymous": 30, "queue": 30}
 REFERENCE_PRIORITY = 10  # a page waiting for a reference image goes before the gradings
 REGRADE_PRIORITY = -10  # an instructor's re-grading waits for every student's submission
 # An idle SQLite worker polls the queue; Huey's default backoff would let it sleep up to 10 s.
@@ -111,13 +114,15 @@ class Open:
     """An acknowledged submission without a result: whose it is, and its place in the order of arrival."""
 
     client: str  # "student:<id>", "client:<cookie id>" or "address:<ip>"
+    address: str | None  # an anonymous submission's sender (None for a class's student)
     sequence: int
     enqueued: bool  # False while submit() is still storing and enqueuing it: the sweep leaves it alone
 
 
 class QueueFull(Exception):
     """A submission refused before it is written: `reason` is "client" (too many of one
-    client's are pending: 429) or "queue" (the whole queue is full: 503)."""
+    client's are pending) or "address" (of one address's anonymous ones): 429; "anonymous"
+    (the anonymous share of the queue is full) or "queue" (the whole queue is): 503."""
 
     def __init__(self, reason: str, pending: int):
         super().__init__(f"{reason}: {pending} pending")
@@ -168,10 +173,11 @@ class GradingQueue:
     side (`consumer`) grades, each worker thread with one warm Renderer of its own."""
 
     def __init__(self, exercises: dict[str, Exercise], database: Engine | None = None, data: Path | None = None,
-                 url: str | None = None):
+                 url: str | None = None, anonymous_share: float = 0.5):
         """`database` is the server's (a grader has none: it reaches only the queue)."""
         self.exercises = exercises
         self.database = database
+        self.anonymous_share = anonymous_share
         self.data = data or data_dir()
         # Other students' sources and the solution's images: nobody's business but the server's
         # (the grader's browser runs as another user, server/browser.py).
@@ -198,17 +204,20 @@ class GradingQueue:
     # The server's side.
 
     def submit(self, exercise: Exercise, source: str, client: str = "address:local", student_id: int | None = None,
-               submitted_at: datetime | None = None, admit: Callable[[Connection], Admission] | None = None) -> dict:
+               submitted_at: datetime | None = None, admit: Callable[[Connection], Admission] | None = None,
+               address: str = "local") -> dict:
         """Committed to the database, then enqueued: once this returns, the submission cannot be
-        lost. `client` is "client:<cookie id>", "student:<id>" or "address:<ip>"; raises QueueFull
-        past the limits, and what `admit` raises (a class's rules: server/exercise_settings.py)."""
+        lost. `client` is "client:<cookie id>", "student:<id>" or "address:<ip>", `address` the
+        sender's; raises QueueFull past the limits, and what `admit` raises (a class's rules:
+        server/exercise_settings.py)."""
+        anonymous = None if student_id is not None else address
         with self._open_lock:  # counted at once: two requests of one client cannot both pass
-            self._refuse_past_limits(client)
+            self._refuse_past_limits(client, anonymous)
             submission_id = uuid.uuid4().hex
             sequence = self.storage.incr("sequence")
-            self._open[submission_id] = Open(client, sequence, enqueued=False)
+            self._open[submission_id] = Open(client, anonymous, sequence, enqueued=False)
         submission = store.Submission(submission_id, exercise.id, student_id, client, source,
-                                      submitted_at or datetime.now(timezone.utc), sequence, False, 0)
+                                      submitted_at or datetime.now(timezone.utc), sequence, False, 0, address)
         try:
             submission = store.add_submission(self.database, submission, admit)
             self._enqueue(submission_id, exercise.id, source)
@@ -218,20 +227,33 @@ class GradingQueue:
             raise
         with self._open_lock:
             if submission_id in self._open:  # not collected already
-                self._open[submission_id] = Open(client, sequence, enqueued=True)
+                self._open[submission_id] = Open(client, anonymous, sequence, enqueued=True)
         return {"id": submission_id, "status": "queued", "position": self._position(sequence), "late": submission.late,
                 "penalty_percent": submission.penalty_percent}
 
-    def _refuse_past_limits(self, client: str) -> None:
-        """Under the lock. A client's finished submissions are collected first, so that a
-        student who does not poll gets their slots back as soon as the grades exist."""
-        if len(self._open) >= limit("REALISMO_MAX_QUEUE"):
+    def _refuse_past_limits(self, client: str, anonymous: str | None) -> None:
+        """Under the lock; `anonymous` is an anonymous submission's address. The submissions a
+        cap counts are collected first, so that a visitor who does not poll gets their slots
+        back as soon as the grades exist."""
+        whole = limit("REALISMO_MAX_QUEUE")
+        if len(self._open) >= whole:
             raise QueueFull("queue", len(self._open))
-        mine = [sid for sid, pending in self._open.items() if pending.client == client]
-        pending = sum(1 for sid in mine if not self.collect(sid))
-        cap = limit("REALISMO_MAX_PENDING_ADDRESS" if client.startswith("address:") else "REALISMO_MAX_PENDING")
-        if pending >= cap:
-            raise QueueFull("client", pending)
+        if anonymous is not None:
+            anonymous_open = self._pending(lambda pending: pending.address is not None)
+            if anonymous_open >= self.anonymous_share * whole:
+                raise QueueFull("anonymous", anonymous_open)
+            from_address = self._pending(lambda pending: pending.address == anonymous)
+            if from_address >= limit("REALISMO_MAX_PENDING_ADDRESS"):
+                raise QueueFull("address", from_address)
+        if not client.startswith("address:"):  # a cookie's or a student's own cap
+            mine = self._pending(lambda pending: pending.client == client)
+            if mine >= limit("REALISMO_MAX_PENDING"):
+                raise QueueFull("client", mine)
+
+    def _pending(self, counted: Callable[[Open], bool]) -> int:
+        """How many of the open submissions that `counted` picks have no result yet."""
+        return sum(1 for sid in [sid for sid, pending in self._open.items() if counted(pending)]
+                   if not self.collect(sid))
 
     def _enqueue(self, submission_id: str, exercise_id: str, source: str, delay: float = 0.0,
                  regrade_id: int | None = None) -> None:
@@ -296,8 +318,9 @@ class GradingQueue:
     def recover(self) -> int:
         """At start-up: every submission never graded joins the sweep's set; then one sweep."""
         for submission in store.ungraded(self.database):
+            anonymous = None if submission.student_id is not None else submission.address or "unknown"
             with self._open_lock:
-                self._open[submission.id] = Open(submission.client, submission.sequence, enqueued=True)
+                self._open[submission.id] = Open(submission.client, anonymous, submission.sequence, enqueued=True)
         return self.sweep()
 
     def sweep(self) -> int:

@@ -46,6 +46,7 @@ from playwright.sync_api import Page, Playwright, Route, sync_playwright
 
 from server.browser import launch
 from server.exercises import Exercise
+from server.grading.caches import locked_cache
 from server.static import ROOT, WEB_DIR
 
 # The student's time (see the module's docstring): a floor for solutions that draw in a
@@ -139,7 +140,7 @@ def site_digest() -> bytes:
     return _contents_digest(tuple(files))
 
 
-@functools.lru_cache(maxsize=4)
+@locked_cache(maxsize=4)
 def _contents_digest(files: tuple[tuple[Path, int, int], ...]) -> bytes:
     digest = hashlib.sha256()
     for path, _, _ in files:
@@ -222,8 +223,8 @@ class Renderer:
         self.launches = 0  # how many browsers this renderer has started (a timeout starts another)
         self._own_playwright = playwright is None
         self._playwright = sync_playwright().start() if playwright is None else playwright
-        # By lesson and role: the students' page, and the solution's, which keeps the solution
-        # compiled: a hidden configuration's reference is then one frame, not two compiles.
+        # By lesson and role: the students' page, and the solution's and the starter's, which
+        # keep theirs compiled: a hidden configuration's images are then one frame each, not compiles.
         self._pages: dict[tuple[str, str], Page] = {}
         self._front: Page | None = None  # the page last brought to the front
         # The solution's slowest configuration on this browser, in seconds, by exercise id.
@@ -288,7 +289,7 @@ class Renderer:
     def render(self, exercise: Exercise, source: str, config: dict, limit: float,
                size: tuple[int, int] | None = None, role: str = "student") -> Render:
         """`source` in place of the exercise's shader, drawn in `config` at `size` (by default
-        the exercise's), on the lesson's page for `role` ("student", or "solution" for the
+        the exercise's), on the lesson's page for `role` ("student"; "solution" or "starter" for the
         references). The page is loaded first if need be (not counted); the swap has `limit` seconds."""
         page = self.page(exercise, role)
         if self._running.get((exercise.lesson, role)) != (exercise.id, source):

@@ -253,13 +253,16 @@ function showResult({ result, images, late, penalty_percent: percent }) {
     log.textContent = result.log;
     parts.push(log);
   }
+  const listed = result.configs.filter((config) => !config.hidden).length;
   result.configs.forEach((config, index) => {
     const figure = document.createElement("figure");
     figure.className = "graded-config";
     const heading = document.createElement("figcaption");
-    // The hidden configuration shows its images and score, never its parameters.
-    const [width, height] = config.hidden ? exercise.hiddenSize : exercise.size;
-    const name = config.hidden ? t("exercise.submit.hidden", { width, height }) : t("exercise.submit.listed", { index: index + 1 });
+    // A hidden configuration shows its images, size and score, never its parameters.
+    const [width, height] = config.hidden ? config.size ?? exercise.size : exercise.size;
+    const name = config.hidden
+      ? t("exercise.submit.hidden", { number: index - listed + 1, width, height })
+      : t("exercise.submit.listed", { index: index + 1 });
     heading.textContent = t("exercise.submit.config", { config: name, score: Math.round(config.score), flip: config.flip.toFixed(4) });
     figure.append(heading);
     // An old result whose PNGs were pruned (`python -m server.admin prune`) keeps only its scores.

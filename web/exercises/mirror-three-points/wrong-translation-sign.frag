@@ -32,7 +32,8 @@ mat4 symmetry(vec4 plane) {
 
 void main() {
   vec4 plane = mirrorPlane();
-  vec3 original = (symmetry(plane) * vec4(worldPosition, 1.0)).xyz;
+  vec4 homogeneous = symmetry(plane) * vec4(worldPosition, 1.0);
+  vec3 original = homogeneous.xyz / homogeneous.w; // back to Cartesian coordinates
   if (dot(plane, vec4(original, 1.0)) < 0.0) discard; // behind the mirror
   vec3 tint = checkerTintAt(original);
   vec3 n = normalize(N);

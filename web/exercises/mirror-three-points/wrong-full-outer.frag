@@ -1,0 +1,46 @@
+#version 300 es
+// Wrong: takes I − 2 P Pᵀ of the whole plane P = (N, d): the translation column is right, but the bottom row becomes (−2dN, 1 − 2d²), so R·R is not I and every point comes back scaled by 1/w.
+precision highp float;
+// The reflected scene of the symmetry method (method = stencil): the objects arrive
+// already transformed by R, so each fragment's worldPosition is a reflected point. This
+// shader gets no ready-made plane nor R: only three of the mirror's corners, and it
+// builds both itself, to take the fragment back to the real scene and clip it there.
+
+// #include "phong-light.glsl"
+
+// Three corners of the mirror in world space, counter-clockwise seen from its front.
+uniform vec3 p0;
+uniform vec3 p1;
+uniform vec3 p2;
+
+in vec3 N;
+in vec3 ec;
+in vec3 worldPosition;
+
+out vec4 fragmentColor;
+
+// Two edges from p0 span the mirror; their cross product, in this order, is the front's
+// normal (the corners turn counter-clockwise about it), and p0 lies on the plane.
+vec4 mirrorPlane() {
+  vec3 normal = normalize(cross(p1 - p0, p2 - p0));
+  return vec4(normal, -dot(normal, p0));
+}
+
+// I − 2 N Nᵀ fills the upper-left 3 × 3 (mat4 of a mat3 keeps the rest of the identity);
+// the translation −2 d N is column 3.
+mat4 symmetry(vec4 plane) {
+  // The whole 4 × 4 at once: I − 2 (N, d)(N, d)ᵀ.
+  return mat4(1.0) - 2.0 * outerProduct(plane, plane);
+}
+
+void main() {
+  vec4 plane = mirrorPlane();
+  vec4 homogeneous = symmetry(plane) * vec4(worldPosition, 1.0);
+  vec3 original = homogeneous.xyz / homogeneous.w; // back to Cartesian coordinates
+  if (dot(plane, vec4(original, 1.0)) < 0.0) discard; // behind the mirror
+  vec3 tint = checkerTintAt(original);
+  vec3 n = normalize(N);
+  vec3 L = normalize(light.position - ec);
+  vec3 V = normalize(-ec);
+  fragmentColor = vec4(phong(n, L, V, material.Ka * tint, material.Kd * tint, 1.0), material.alpha);
+}
