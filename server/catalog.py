@@ -61,8 +61,23 @@ def demo_schema(demo: Demo) -> dict[str, Any]:
         "slug": demo.slug,
         "section": demo.section,
         "status": "built" if demo.built else "coming",
-        "url": f"/demos/{demo.slug}" if demo.built else None,
+        "url": demo.url if demo.built else None,
         "title": both_languages(demo.title_key),
         "summary": both_languages(demo.summary_key),
         "params": [param_schema(param) for param in demo.params],
+        "beyond": beyond_schema(demo),
+    }
+
+
+def beyond_schema(demo: Demo) -> dict[str, Any] | None:
+    """The lesson's page beyond the lecture and what it explains: the lesson page's script
+    points there when its state uses any of it (web/js/page.js)."""
+    if demo.beyond is None or not demo.built:
+        return None
+    return {
+        "url": demo.beyond_url,
+        "title": both_languages(demo.beyond_title_key),
+        "summary": both_languages(demo.beyond_summary_key),
+        "params": list(demo.beyond.params),
+        "choices": {name: list(values) for name, values in demo.beyond.choices.items()},
     }

@@ -37,6 +37,16 @@ def whole_file(relative_path: str) -> Listing:
     return Listing(relative_path, language, source.rstrip() + "\n")
 
 
+def shader_constant(relative_path: str, name: str) -> int:
+    """`const int NAME = N;` of a shader under web/shaders/: a number the page's text gives
+    (PCSS's lookups) is read where the GPU reads it, so the two cannot drift apart."""
+    source = (WEB_DIR / "shaders" / relative_path).read_text(encoding="utf-8")
+    match = re.search(rf"\bconst int {re.escape(name)} = (\d+);", source)
+    if match is None:
+        raise LookupError(f"shaders/{relative_path} has no 'const int {name} = …;'")
+    return int(match.group(1))
+
+
 def _dedent(block: str) -> str:
     lines = block.rstrip().splitlines()
     indents = [len(line) - len(line.lstrip()) for line in lines if line.strip()]

@@ -3,9 +3,10 @@
 Each lesson has `web/js/lessons/<slug>.toml` beside its module `<slug>.js`. It holds
 where the lesson sits in the lecture (`section`, `order`), its files (`module`,
 `template`, `shaders`, `scene`), its parameters (`params`: the correct value is the
-default), the code its page lists (`[listing]`: regions of the module and whole
-files) and what the benchmark times (`[bench]`: the budget, the variants, the
-sweeps). The server, the page (through the page data), the tests and the
+default), optionally its page beyond the lecture (`[beyond]`: its template and the
+parameters that page explains), the code its page lists (`[listing]`: regions of the
+module and whole files) and what the benchmark times (`[bench]`: the budget, the
+variants, the sweeps). The server, the page (through the page data), the tests and the
 benchmark all read it through server/catalog.py. Its texts are keys of the one
 message catalog (server/messages.toml), checked here.
 
@@ -29,7 +30,8 @@ TEMPLATES_DIR = Path(__file__).with_name("templates")
 SLUG = re.compile(r"[a-z0-9]+(-[a-z0-9]+)*")
 NAME = re.compile(r"[A-Za-z]\w*")
 GROUPS = ("technique", "mistakes", "view")
-FIELDS = {"section", "order", "module", "template", "shaders", "scene", "params", "listing", "bench"}
+FIELDS = {"section", "order", "module", "template", "shaders", "scene", "params", "beyond", "listing", "bench"}
+BEYOND_FIELDS = {"template", "params", "choices"}
 PARAM_FIELDS = {"name", "type", "default", "range", "choices", "group"}
 BENCH_FIELDS = {"budget", "variants", "sweeps", "sweep_with", "sizes"}
 KIND_FIELDS = {"number": ("range",), "int": ("range",), "choice": ("choices",), "bool": ()}
@@ -78,6 +80,18 @@ class Listed:
 
 
 @dataclass(frozen=True)
+class Beyond:
+    """The lesson's page beyond the lecture, /demos/<slug>/beyond: the same module and
+    panel with the explanation of `template`. What it explains is its own: `params`, and
+    the `choices` of other parameters (`{"view": ("peel-layer", …)}`); the lesson page
+    opened with any of them off its default points the student there."""
+
+    template: str  # relative to server/templates/
+    params: tuple[str, ...] = ()
+    choices: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
 class Variant:
     """Parameter values the benchmark times, and their own budget if they have one."""
 
@@ -110,6 +124,7 @@ class Demo:
     scene: str | None = None  # relative to web/: a scene file the page and the server both read
     listing: Listed = Listed((), ())
     bench: Bench = Bench(budget=0)
+    beyond: Beyond | None = None  # the lesson's page beyond the lecture, if it has one
 
     @property
     def title_key(self) -> str:
@@ -123,6 +138,27 @@ class Demo:
     def canvas_key(self) -> str:
         """What the canvas shows, for the text alternative of a built lesson."""
         return f"demo.{self.slug}.canvas"
+
+    @property
+    def url(self) -> str:
+        return f"/demos/{self.slug}"
+
+    @property
+    def beyond_url(self) -> str:
+        return f"/demos/{self.slug}/beyond"
+
+    @property
+    def pages(self) -> tuple[str, ...]:
+        """The URLs of the lesson's pages: its own and, with a [beyond], its page beyond the lecture."""
+        return (self.url, self.beyond_url) if self.beyond else (self.url,)
+
+    @property
+    def beyond_title_key(self) -> str:
+        return f"demo.{self.slug}.beyond.title"
+
+    @property
+    def beyond_summary_key(self) -> str:
+        return f"demo.{self.slug}.beyond.summary"
 
 
 class LessonError(ValueError):
@@ -174,6 +210,7 @@ def load_lesson(path: Path, common: tuple[Param, ...], sections: tuple[str, ...]
         params=all_params,
         listing=_listing(path, data.get("listing"), module),
         bench=_bench(path, data.get("bench"), {param.name: param for param in all_params}),
+        beyond=_beyond(path, data["beyond"], params) if "beyond" in data else None,
     )
     _messages(path, demo, params)
     return demo
@@ -256,6 +293,33 @@ def _listing(path: Path, table: Any, module: str) -> Listed:
     return Listed(tuple(regions), tuple(_file(path, f"listing.files[{i}]", name, WEB_DIR) for i, name in enumerate(files, 1)))
 
 
+def _beyond(path: Path, table: Any, params: tuple[Param, ...]) -> Beyond:
+    """The page beyond the lecture explains some of the lesson's own parameters (never the
+    camera's or the canvas's) and some values of others, never their defaults: the
+    defaults are the lecture's."""
+    if not isinstance(table, dict):
+        raise LessonError(path, "beyond", "must be a table: template, params, choices")
+    _known_fields(path, "beyond.", table, BEYOND_FIELDS)
+    template = _file(path, "beyond.template", table.get("template"), TEMPLATES_DIR, ".html")
+    by_name = {param.name: param for param in params}
+    names, choices = table.get("params", []), table.get("choices", {})
+    if not isinstance(names, list) or not isinstance(choices, dict) or not names + list(choices):
+        raise LessonError(path, "beyond", "must name the `params` its page explains, or some `choices` of others")
+    for index, name in enumerate(names, start=1):
+        if name not in by_name:
+            raise LessonError(path, f"beyond.params[{index}]", f"{name!r} is not one of the lesson's parameters")
+    for name, values in choices.items():
+        where = f"beyond.choices.{name}"
+        param = by_name.get(name)
+        if param is None or param.type != "choice" or name in names:
+            raise LessonError(path, where, "must be a choice parameter of the lesson not in beyond.params")
+        if not isinstance(values, list) or not values or not all(value in param.choices for value in values):
+            raise LessonError(path, where, f"must list some of {', '.join(param.choices)}")
+        if param.default in values:
+            raise LessonError(path, where, f"{param.default!r} is the default: the lecture's")
+    return Beyond(template, tuple(names), {name: tuple(values) for name, values in choices.items()})
+
+
 def _bench(path: Path, table: Any, params: dict[str, Param]) -> Bench:
     if not isinstance(table, dict):
         raise LessonError(path, "bench", "needs a [bench] table with the lesson's `budget`")
@@ -307,6 +371,8 @@ def _budget(path: Path, where: str, budget: Any) -> float:
 def _messages(path: Path, demo: Demo, params: tuple[Param, ...]) -> None:
     """Every text the lesson's page shows is in the catalog, so no page fails on a key."""
     needed = [demo.title_key, demo.summary_key, demo.canvas_key]
+    if demo.beyond is not None:
+        needed += [demo.beyond_title_key, demo.beyond_summary_key]
     for param in params:
         needed += [param.label_key, *(param.choice_key(choice) for choice in param.choices)]
     catalog = load_catalog()

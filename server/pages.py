@@ -1,4 +1,5 @@
-"""HTML pages: the index, one page per lesson and the Spanish 404."""
+"""HTML pages: the index, one page per lesson (and one beyond the lecture, for a lesson that
+has it) and the Spanish 404."""
 
 from __future__ import annotations
 
@@ -8,13 +9,15 @@ from pathlib import Path
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse
 from fastapi.templating import Jinja2Templates
+from jinja2 import pass_context
 from markupsafe import Markup
 
 from server.catalog import DEMOS, DEMOS_BY_SLUG, SECTIONS, Demo, demo_schema
 from server.exercise_settings import COURSE_TIME_ZONE
+from server.figures import figure, shown
 from server.http_policy import ECHOED_CHARACTERS, echoed, json_in_html
 from server.i18n import choose_language, translate
-from server.listings import Listing, region, whole_file
+from server.listings import Listing, region, shader_constant, whole_file
 from server.quiz_view import quiz_context
 from server.script_messages import script_messages
 from server.clock import utc
@@ -35,6 +38,17 @@ def utc_iso(moment: datetime) -> str:
 
 
 templates.env.filters.update(course_time=course_time, utc_iso=utc_iso)
+templates.env.globals.update(shader_constant=shader_constant)
+
+
+@pass_context
+def number(context, value: float, digits: int = 2) -> str:
+    """A lesson figure's number as the page's language writes it: 0,003 or 0.003."""
+    return shown(value, digits, context["lang"])
+
+
+templates.env.filters.update(number=number)
+templates.env.globals.update(figure=figure)  # a lesson figure's numbers, from the code (server/figures.py)
 
 
 def lesson_listings(demo: Demo) -> list[Listing]:
@@ -70,17 +84,43 @@ def index(request: Request) -> HTMLResponse:
 @router.get("/demos/{slug}", response_class=HTMLResponse)
 def lesson(request: Request, slug: str) -> HTMLResponse:
     demo = DEMOS_BY_SLUG.get(slug)
-    if demo is None:
-        return not_found(request, "notfound.demo", slug=slug)
-    if not demo.built:
-        return not_found(request, "notbuilt.body", title=translate(demo.title_key, choose_language(request)[0]))
-    context = page_context(request, demo=demo, listings=lesson_listings(demo))
-    context["page_data"] = page_data(demo, context["lang"])
+    if demo is None or not demo.built:
+        return missing_lesson(request, demo, slug)
+    context = demo_context(request, demo, beyond_page=False)
     quiz = request.app.state.quizzes.get(slug)
     if quiz is not None:
         context.update(quiz_context(request, quiz, context["lang"]))
     return templates.TemplateResponse(request, demo.template, context,
                                       headers={"Cache-Control": "no-store"} if quiz is not None else None)
+
+
+@router.get("/demos/{slug}/beyond", response_class=HTMLResponse)
+def beyond_the_lecture(request: Request, slug: str) -> HTMLResponse:
+    """The lesson's page beyond the lecture (its manifest's [beyond]): the same module, canvas,
+    panel, listings and diagram, and the same URL parameters, with the explanation of what the
+    lecture leaves out. No quiz: its answers are kept per lesson, on the lesson's page."""
+    demo = DEMOS_BY_SLUG.get(slug)
+    if demo is None or not demo.built:
+        return missing_lesson(request, demo, slug)
+    if demo.beyond is None:
+        return not_found(request, "notfound.beyond", title=translate(demo.title_key, choose_language(request)[0]))
+    return templates.TemplateResponse(request, demo.beyond.template, demo_context(request, demo, beyond_page=True))
+
+
+def missing_lesson(request: Request, demo: Demo | None, slug: str) -> HTMLResponse:
+    """The 404 when there is no such lesson, or it is not built yet."""
+    if demo is None:
+        return not_found(request, "notfound.demo", slug=slug)
+    return not_found(request, "notbuilt.body", title=translate(demo.title_key, choose_language(request)[0]))
+
+
+def demo_context(request: Request, demo: Demo, *, beyond_page: bool) -> dict:
+    """What server/templates/demo.html needs, for the lesson page and its page beyond the lecture alike."""
+    title_key = demo.beyond_title_key if beyond_page else demo.title_key
+    context = page_context(request, demo=demo, listings=lesson_listings(demo), beyond_page=beyond_page,
+                           title_key=title_key)
+    context["page_data"] = page_data(demo, context["lang"])
+    return context
 
 
 def page_data(demo: Demo, lang: str, server_messages: tuple[str, ...] = (), **extra) -> Markup:

@@ -51,9 +51,10 @@ class DemoPage:
     def open(
         self, slug: str, query: str | dict = "", *, width: int = 240, height: int = 180, fresh: bool = False
     ) -> "DemoPage":
-        """Shows the lesson at a small fixed size and waits for its complete frame. A page
-        already showing the lesson gets every parameter by one demo.load() (SET_IN_PLACE)
-        instead of a load (0.8 s) when the query names each valid parameter once; `fresh`
+        """Shows the lesson (`slug`; `<slug>/beyond`, its page beyond the lecture) at a small
+        fixed size and waits for its complete frame. A page already showing the lesson gets
+        every parameter by one demo.load() (SET_IN_PLACE) instead of a load (0.8 s) when
+        the query names each valid parameter once; `fresh`
         forces the load, for tests of what loading does (the URL, warnings, language) or
         of the page as loaded (accessibility, keyboard focus)."""
         if isinstance(query, dict):

@@ -28,7 +28,8 @@ EXERCISES = list(load_exercises())
 NOT_FOUND = "/demos/no-such-lesson"
 # Every page of the site, as it loads (no small canvas: axe must see the real page).
 PAGES = [
-    "/", "/?lang=en", *[f"/demos/{slug}{lang}" for slug in LESSONS for lang in ("", "?lang=en")],
+    "/", "/?lang=en", *[f"{page}{lang}" for demo in DEMOS if demo.built for page in demo.pages for lang in ("", "?lang=en")],
+    "/demos/transparency?oit=depth-peeling",  # with the note that points to the page beyond the lecture
     "/exercises/", *[f"/exercises/{exercise}" for exercise in EXERCISES], NOT_FOUND,
     "/quizzes/", *[f"/quizzes/{slug}{lang}" for slug in load_quizzes() for lang in ("", "?lang=en")],
     *[f"/demos/{demo.slug}" for demo in DEMOS if not demo.built],

@@ -24,6 +24,9 @@ EQUIVALENT: dict[tuple[str, str], str] = {
     ("shadow-lookup", "«+» → «-» (line 34)"):
         "reference − offset walks the same square kernel, mirrored: the same lookups in another order, "
         "each 0 or 1 with the nearest filter the configurations use, so the sum is exact",
+    ("shadow-tent", "«+» → «-» (line 38)"):
+        "coord − offset walks the same square kernel, mirrored, and the tent's weights are the same at (x, y) "
+        "and (−x, −y): the same weighted lookups in another order",
     ("ssao-term", "1e-4 → 0.000125 (line 46)"):
         "the guard only acts where d < 1.25e-4, and the only such neighbour is the pixel itself "
         "(d = 0), where v is the zero vector either way",

@@ -27,7 +27,7 @@ from server.static import BUILD_DIR, WEB_DIR
 LESSONS = [demo.slug for demo in DEMOS if demo.built]
 EXERCISES = list(load_exercises())
 PAGES = [
-    "/", "/?lang=en", *[f"/demos/{slug}{lang}" for slug in LESSONS for lang in ("", "?lang=en")],
+    "/", "/?lang=en", *[f"{page}{lang}" for demo in DEMOS if demo.built for page in demo.pages for lang in ("", "?lang=en")],
     "/exercises/", *[f"/exercises/{exercise}" for exercise in EXERCISES], "/demos/no-such-lesson", "/no-such-page",
     "/api/docs",
 ]

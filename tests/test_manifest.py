@@ -68,6 +68,19 @@ BROKEN = [
     (lambda text: text + "colour = 1\n", "field «bench.colour»: is not a field"),
     (lambda text: text.replace("[listing]", "[listing"), "is not valid TOML"),
     (lambda text: text.replace('name = "selected"', 'name = "chosen"'), "server/messages.toml has no [param.chosen]"),
+    (lambda text: text.replace('template = "lessons/transparency-beyond.html"', 'template = "lessons/nowhere.html"'),
+     "field «beyond.template»: templates/lessons/nowhere.html does not exist"),
+    (lambda text: text.replace('params = ["oit", "peels", "layer"]', 'params = ["oit", "yaw"]'),
+     "field «beyond.params[2]»: 'yaw' is not one of the lesson's parameters"),
+    (lambda text: text.replace('params = ["oit", "peels", "layer"]\nchoices = { view = ["peel-layer", "compare-oit", "oit-error"] }',
+                               'params = []'), "field «beyond»: must name the `params` its page explains"),
+    (lambda text: text.replace('choices = { view = ["peel-layer"', 'choices = { view = ["single", "peel-layer"'),
+     "field «beyond.choices.view»: 'single' is the default: the lecture's"),
+    (lambda text: text.replace('choices = { view = ["peel-layer"', 'choices = { view = ["peeled-layer"'),
+     "field «beyond.choices.view»: must list some of single, compare-faces"),
+    (lambda text: text.replace('choices = { view = ["peel-layer"', 'choices = { oit = ["depth-peeling"], view = ["peel-layer"'),
+     "field «beyond.choices.oit»: must be a choice parameter of the lesson not in beyond.params"),
+    (lambda text: text.replace("[beyond]\n", "[beyond]\ncolour = 1\n"), "field «beyond.colour»: is not a field"),
 ]
 
 
@@ -88,6 +101,15 @@ def test_a_variant_may_have_a_budget_of_its_own(tmp_path):
     first, *others = load_lesson(path, COMMON_PARAMS, SECTIONS).bench.variants
     assert (first.values, first.budget) == ({"faces": "none"}, 3)
     assert others and others == list(DEMOS[0].bench.variants[1:]), "the other variants keep their own budgets"
+
+
+def test_a_page_beyond_the_lecture_needs_its_title_and_summary(tmp_path):
+    """The index and the page show them: a [beyond] without its messages stops the server."""
+    path = tmp_path / "mirrors.toml"
+    beyond = '[beyond]\ntemplate = "lessons/mirrors.html"\nparams = ["method"]\n\n[listing]'
+    path.write_text((LESSONS_DIR / "mirrors.toml").read_text(encoding="utf-8").replace("[listing]", beyond), encoding="utf-8")
+    with pytest.raises(LessonError, match=re.escape("server/messages.toml has no [demo.mirrors.beyond.title] (nor 1 more)")):
+        load_lesson(path, COMMON_PARAMS, SECTIONS)
 
 
 def test_a_manifest_file_name_is_the_lessons_slug(tmp_path):

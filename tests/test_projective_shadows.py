@@ -380,3 +380,16 @@ def test_page_shows_formula_live_matrix_and_listing(demo_page):
     assert page.locator("#pipeline-diagram .stage.wrong").count() == 1
     demo_page.set(stencil="on", polygonOffset="off")
     assert "POLYGON_OFFSET_FILL" in page.locator("#pipeline-diagram .stage.wrong").inner_text()
+
+
+def test_the_live_formula_names_the_floor_it_projects_onto(demo_page):
+    """A tilted, raised floor (the projective-matrix exercise grades on such floors): the
+    label gives that floor's N and d, the plane M is built from, not y = 0."""
+    demo_page.open(SLUG, width=120, height=90)
+    label = demo_page.page.locator("#formula-live-plane")
+    assert "N = (0,\\ 1,\\ 0),\\quad d = 0" in label.get_attribute("data-shown")
+    demo_page.set(floorTiltX=20.0, floorTiltZ=-10.0, floorHeight=0.3)
+    plane = demo_page.info()["plane"]
+    shown = label.get_attribute("data-shown").split("N = ", 1)[1]
+    numbers = [float(value) for value in re.findall(r"-?\d+(?:\.\d+)?", shown)]
+    assert np.allclose(numbers, plane, atol=0.006) and abs(plane[3]) > 0.2 and abs(plane[0]) > 0.1

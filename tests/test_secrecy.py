@@ -15,6 +15,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server import secrecy
+from tests import token_runs
 from server.app import create_app
 from server.catalog import DEMOS
 from server.database import SQLITE_FILE
@@ -115,3 +116,62 @@ def test_guided_exercises_whose_answer_the_lesson_shows_word_for_word_are_found(
         exercise = exercises[exercise_id]
         where = {url.split("?")[0] for _, url in leaked(served, exercise.solution_source(), exercise.starter_source())}
         assert {f"/demos/{exercise.lesson}", f"/static/{exercise.shader}"} <= where, (exercise_id, where)
+
+
+# The answer in other words (tests/token_runs.py): no served text may share with an open
+# exercise's answer a run that counts more than the starter's own, nor more than an idiom
+# does: three counted tokens, `= 1.0 -` or `vec3 n = normalize`, are how GLSL is written.
+IDIOM = 3
+
+
+def beyond_the_starter(own: tuple[str, ...], run: tuple[str, ...]) -> bool:
+    return token_runs.counted(run) > max(token_runs.counted(own), IDIOM)
+
+
+def token_check(served: dict[str, str], exercise) -> tuple[tuple[str, ...], tuple[str, ...], str | None]:
+    """The starter's own longest run with the answer (tests/token_runs.py), the served
+    texts' longest, and where that one is."""
+    answers = token_runs.answer(exercise.solution_source(), exercise.starter_source())
+    own = token_runs.longest_shared_run(answers, token_runs.statements(exercise.starter_source()))
+    where: dict[tuple[str, ...], str] = {}
+    for url, text in served.items():
+        for statement in token_runs.statements(text, code=False):
+            where.setdefault(statement, url)
+    run = token_runs.longest_shared_run(answers, where)
+    return own, run, next((url for statement, url in where.items() if " ".join(run) in " ".join(statement)), None)
+
+
+def test_the_token_check_finds_an_answer_the_lesson_writes_in_its_own_words(served):
+    """transparency-premultiplied, as it stands: its answer, the colour times α with α,
+    is what oit-peel.frag writes for depth peeling's layers (α times the colour), on the
+    lesson's page."""
+    own, run, where = token_check(served, load_exercises()["transparency-premultiplied"])
+    assert beyond_the_starter(own, run)
+    assert " ".join(run) == "= vec4 ( colour * material . alpha , material . alpha" and where.startswith("/demos/transparency")
+
+
+def test_the_token_check_sees_through_other_names_layout_and_order():
+    """mirror-three-points' answer as someone else would write it, names changed, spaces
+    moved and a product turned round, is found whole; two of its names made one are not."""
+    exercise = load_exercises()["mirror-three-points"]
+    answers = token_runs.answer(exercise.solution_source(), exercise.starter_source())
+    written = "vec3 n=normalize( cross(b-a , c-a) );\nmat4 M = mat4(mat3(1.0) - outerProduct(q.xyz, q.xyz) * 2.0);"
+    found = [token_runs.longest_shared_run(answers, [statement]) for statement in token_runs.statements(written)]
+    # Whole but for the closing brackets, which count for nothing.
+    assert [" ".join(run) for run in found] == ["vec3 n = normalize ( cross ( b - a , c - a",
+                                                "mat4 M = mat4 ( mat3 ( 1.0 ) - 2.0 * outerProduct ( q . xyz , q . xyz"]
+    merged = token_runs.longest_shared_run(answers, token_runs.statements("n = normalize(cross(b - a, b - a));"))
+    assert token_runs.counted(merged) < token_runs.counted(found[0])
+
+
+# Open exercises whose answer the site gives in its own words, found by the token check
+# and not by lines: each is to be replaced by an exercise whose answer it does not give,
+# and then labelled guided, as transparency-premultiplied and shadow-poisson are.
+GIVEN_IN_OTHER_WORDS = {"projective-directional"}
+
+
+def test_no_open_exercises_answer_is_served_in_other_words(served):
+    for exercise in load_exercises().values():
+        if exercise.kind == "open":
+            own, run, where = token_check(served, exercise)
+            assert beyond_the_starter(own, run) == (exercise.id in GIVEN_IN_OTHER_WORDS), (exercise.id, own, run, where)

@@ -24,6 +24,8 @@ TEXT_FILES = [CATALOG, *sorted((WEB_DIR / "quizzes").glob("*.toml")), *sorted((W
 # What a translation keeps as it is: code, and the sub- and superscripts of a formula.
 VERBATIM = re.compile(r"<(code|sub|sup)>(.*?)</\1>", re.S)
 TEX = re.compile(r'data-tex="([^"]*)"')
+# Every page with a lesson's formulas: the lesson's, and its page beyond the lecture.
+FORMULA_PAGES = [page for demo in DEMOS if demo.built for page in demo.pages]
 
 
 def texts(node: object, path: str = "") -> Iterator[tuple[str, dict]]:
@@ -78,15 +80,15 @@ def words_of_formulas() -> dict[str, list[str]]:
     return {lang: [word[lang] for word in catalog["tex"].values()] for lang in LANGUAGES}
 
 
-@pytest.mark.parametrize("slug", [demo.slug for demo in DEMOS if demo.built])
-def test_a_lessons_formulas_are_the_same_tex_in_both_languages(client, slug):
+@pytest.mark.parametrize("path", FORMULA_PAGES)
+def test_a_lessons_formulas_are_the_same_tex_in_both_languages(client, path):
     words = words_of_formulas()
     formulas = {}
     for lang in LANGUAGES:
-        page = client.get(f"/demos/{slug}?lang={lang}")
+        page = client.get(f"{path}?lang={lang}")
         assert page.status_code == 200
         found = TEX.findall(page.text)
-        assert found, f"{slug} shows no formula"
+        assert found, f"{path} shows no formula"
         # The catalog's words for formulas, and only those, may differ between languages.
         for index, word in enumerate(words[lang]):
             found = [re.sub(rf"\\text{{(\s*){re.escape(word)}(\s*)}}", rf"\\text{{\1#{index}\2}}", tex) for tex in found]
@@ -94,6 +96,6 @@ def test_a_lessons_formulas_are_the_same_tex_in_both_languages(client, slug):
     first, *others = LANGUAGES
     for lang in others:
         assert formulas[lang] == formulas[first]
-    english_tex = " ".join(TEX.findall(client.get(f"/demos/{slug}?lang=en").text))
+    english_tex = " ".join(TEX.findall(client.get(f"{path}?lang=en").text))
     spanish_only = [word for word in words["es"] if word not in words["en"]]
     assert not [word for word in spanish_only if re.search(rf"\\text{{\s*{re.escape(word)}\s*}}", english_tex)]

@@ -7,7 +7,8 @@ import javascript from "/vendor/highlight/languages/javascript.min.js";
 import { runDemo } from "./core/demo.js";
 import { DemoError, showError } from "./core/errors.js";
 import { createTranslator } from "./core/i18n.js";
-import { followStage, stageElements } from "./stage.js";
+import { defaults } from "./core/params.js";
+import { followStage, keepState, stageElements } from "./stage.js";
 import { showTiming } from "./timingChart.js";
 
 const pageData = JSON.parse(document.getElementById("page-data").textContent);
@@ -30,10 +31,31 @@ try {
   throw error;
 }
 
+// A lesson with a page beyond the lecture (its manifest's [beyond]): the links between the
+// two pages keep the state, and the lesson page's note shows while the state uses what
+// only the other page explains: one of its parameters off its default, or one of its choices.
+function followBeyond(params) {
+  const beyond = pageData.demo.beyond;
+  if (!beyond) return;
+  const otherPage = location.pathname === beyond.url ? pageData.demo.url : beyond.url;
+  document.querySelectorAll("a[href]").forEach((link) => {
+    if (link.pathname === otherPage) keepState(link, pageData.lang);
+  });
+  const note = document.getElementById("beyond-note");
+  if (!note) return;
+  const lecture = defaults(pageData.demo.params);
+  note.hidden = !(
+    beyond.params.some((name) => params[name] !== lecture[name]) ||
+    Object.entries(beyond.choices).some(([name, values]) => values.includes(params[name]))
+  );
+}
+
 // The stage follows every frame (web/js/stage.js); so do the live formulas, the
-// pipeline diagram and, with timing=on, what each pass costs (web/js/timingChart.js).
+// pipeline diagram, the links to the page beyond the lecture and, with timing=on, what
+// each pass costs (web/js/timingChart.js).
 function followFrame(params, info) {
   followStage(pageData, lesson, t, params, info);
+  followBeyond(params);
   showTiming(info.timing, t);
   const values = lesson.formulaValues?.(params) ?? {};
   document.querySelectorAll("[data-template]").forEach((element) => {

@@ -13,13 +13,19 @@ export function stageElements() {
   };
 }
 
+// A link to another page that shows this state: the page's query (the URL follows every
+// change, web/js/core/demo.js), in the language `lang`.
+export function keepState(link, lang) {
+  const query = new URLSearchParams(location.search);
+  query.set("lang", lang);
+  link.search = query.toString();
+}
+
 // The language link keeps the state; the status line, the progress bar and the
 // canvas's text alternative follow the current parameters.
 export function followStage(pageData, lesson, t, params, info) {
   const languageLink = document.querySelector("a.lang-switch");
-  const query = new URLSearchParams(location.search);
-  query.set("lang", languageLink.hreflang);
-  languageLink.search = query.toString();
+  keepState(languageLink, languageLink.hreflang);
 
   // The status line: the lesson's own (a draw order, a server computation's progress), if any.
   const status = document.getElementById("demo-status");

@@ -28,7 +28,7 @@ vec4 mirrorPlane() {
   return vec4(normal, d);
 }
 
-// Formula (3).
+// Formula (L1).
 mat4 symmetry(vec4 plane) {
   mat4 R = mat4(mat3(1.0) - 2.0 * outerProduct(plane.xyz, plane.xyz));
   R[3].xyz = -2.0 * plane.w * plane.xyz;

@@ -1,5 +1,5 @@
 #version 300 es
-// Right: writes R row by row, as formula (3) reads, and transposes it: transpose() turns the rows into the columns mat4 wants.
+// Right: writes R row by row, as formula (L1) reads, and transposes it: transpose() turns the rows into the columns mat4 wants.
 precision highp float;
 // The reflected scene of the symmetry method (method = stencil): the objects arrive
 // already transformed by R, so each fragment's worldPosition is a reflected point. This
@@ -24,7 +24,7 @@ vec4 mirrorPlane() {
   return vec4(normal, -dot(normal, p0));
 }
 
-// Formula (3) as it reads, one row per line, then transposed (mat4 takes columns).
+// Formula (L1) as it reads, one row per line, then transposed (mat4 takes columns).
 mat4 symmetry(vec4 plane) {
   vec3 n = plane.xyz;
   float d = plane.w;

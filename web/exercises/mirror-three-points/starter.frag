@@ -24,7 +24,7 @@ vec4 mirrorPlane() {
   return vec4(0.0, 0.0, 1.0, 0.0);
 }
 
-// TODO: the symmetry about `plane`, formula (3): R = I − 2 N Nᵀ with the translation
+// TODO: the symmetry about `plane`, formula (L1): R = I − 2 N Nᵀ with the translation
 // −2 d N. GLSL's mat4(...) constructor takes COLUMNS, and R[j] is column j.
 mat4 symmetry(vec4 plane) {
   return mat4(1.0);

@@ -1,5 +1,5 @@
 #version 300 es
-// Wrong: types formula (3) row by row into mat4(...), which takes columns: R transposed, so the translation −2 d N lands in the bottom row, where it only changes w.
+// Wrong: types formula (L1) row by row into mat4(...), which takes columns: R transposed, so the translation −2 d N lands in the bottom row, where it only changes w.
 precision highp float;
 // The reflected scene of the symmetry method (method = stencil): the objects arrive
 // already transformed by R, so each fragment's worldPosition is a reflected point. This

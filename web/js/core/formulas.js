@@ -11,3 +11,10 @@ export function matrixEntries(m) {
   }
   return values;
 }
+
+// A plane N·x + d = 0 as the values %nx%, %ny%, %nz%, %d% of a live formula: whole
+// numbers as such (the default planes), two decimals once a tilt makes them otherwise.
+export function planeEntries([nx, ny, nz, d]) {
+  const shown = (x) => (Object.is(x, -0) || Math.abs(x) < 0.005 ? 0 : x).toFixed(Number.isInteger(x) ? 0 : 2);
+  return { nx: shown(nx), ny: shown(ny), nz: shown(nz), d: shown(d) };
+}

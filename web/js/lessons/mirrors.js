@@ -8,7 +8,7 @@ import { createFramebuffer, deleteFramebuffer, withTarget } from "../core/frameb
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, loadProgram } from "../core/program.js";
-import { matrixEntries } from "../core/formulas.js";
+import { matrixEntries, planeEntries } from "../core/formulas.js";
 import { BIAS_MATRIX, fromRows } from "../core/matrices.js";
 import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
@@ -355,10 +355,8 @@ export function info({ objects }, frame) {
 
 // The live numbers of R for the current mirror.
 export function formulaValues(params) {
-  const values = matrixEntries(reflectionMatrix(mirrorOf(params).plane));
-  const [nx, ny, nz, d] = mirrorOf(params).plane;
-  const shown = (x) => x.toFixed(Number.isInteger(x) ? 0 : 2); // a leant or turned mirror's N is no longer whole numbers
-  return { ...values, nx: shown(nx), ny: shown(ny), nz: shown(nz), d: d.toFixed(2) };
+  const { plane } = mirrorOf(params);
+  return { ...matrixEntries(reflectionMatrix(plane)), ...planeEntries(plane) };
 }
 
 // What each stage of the pipeline diagram does to the reflected scene.

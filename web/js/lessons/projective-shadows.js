@@ -6,7 +6,7 @@ import { mat3, mat4, vec3 } from "gl-matrix";
 import { createMesh, deleteMesh, drawSolid, exampleCube, examplePlane, exampleSphere } from "../core/geometry.js";
 import { loadPhong } from "../core/phong.js";
 import { allPrograms, loadProgram } from "../core/program.js";
-import { matrixEntries } from "../core/formulas.js";
+import { matrixEntries, planeEntries } from "../core/formulas.js";
 import { fromRows } from "../core/matrices.js";
 import { BACKGROUND, matte, placed } from "../core/scene.js";
 import { objectInfo } from "../core/sceneInfo.js";
@@ -271,7 +271,8 @@ export function info({ objects }, frame) {
 export function formulaValues(params) {
   const entries = matrixEntries(lessonShadowMatrix(params));
   const values = isDirectional(params) ? Object.fromEntries(Object.keys(entries).map((key) => [key, "?"])) : entries;
-  return { ...values, lx: params.lightX.toFixed(1), ly: params.lightY.toFixed(1), lz: params.lightZ.toFixed(1) };
+  return { ...values, ...planeEntries(floorPlane(params)),
+           lx: params.lightX.toFixed(1), ly: params.lightY.toFixed(1), lz: params.lightZ.toFixed(1) };
 }
 
 // Under the canvas, for a directional light only: why its shadow is not drawn.
