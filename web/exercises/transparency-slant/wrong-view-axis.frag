@@ -1,0 +1,22 @@
+#version 300 es
+// Wrong: takes cos θ from the eye-space normal's z alone, as if every pixel looked down −z: off the centre of the picture the eye looks at the glass from another angle.
+precision highp float;
+// Per-fragment Phong; the model itself (material, light, checkerboard) is in
+// phong-light.glsl, shared with the shadow-mapping, mirror and SSAO shaders.
+
+// #include "phong-light.glsl"
+
+in vec3 N;
+in vec3 ec;
+in vec3 worldPosition;
+
+out vec4 fragmentColor;
+
+void main() {
+  vec3 tint = checkerTintAt(worldPosition);
+  vec3 n = normalize(N);
+  vec3 L = normalize(light.position - ec);
+  vec3 V = normalize(-ec);
+  float opacity = 1.0 - pow(1.0 - material.alpha, 1.0 / abs(n.z));
+  fragmentColor = vec4(phong(n, L, V, material.Ka * tint, material.Kd * tint, 1.0), opacity);
+}
