@@ -280,8 +280,9 @@ def _ranges(path: Path, where: str, table: dict, params: dict[str, Param], lesso
             raise ExerciseError(path, field, f"must list valid values of {name}, not {bounds!r}")
         if param.type in ("number", "int"):
             steps = (bounds[-1] - bounds[0]) / param.step if len(bounds) == 2 else -1
-            if steps <= 0 or abs(steps - round(steps)) > 1e-6:
-                raise ExerciseError(path, field, f"must be [low, high], a whole number of steps ({param.step}) apart")
+            if steps < 0 or abs(steps - round(steps)) > 1e-6:
+                raise ExerciseError(path, field, f"must be [low, high] (low = high pins it), a whole number of "
+                                                 f"steps ({param.step}) apart")
         ranges[name] = tuple(bounds)
     return ranges
 

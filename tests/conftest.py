@@ -6,6 +6,7 @@ import pytest
 from playwright.sync_api import sync_playwright
 
 from server.browser import launch
+from server.grading.renderer import Renderer
 from server.local_site import live_server
 from tests.browser_page import DemoPage
 
@@ -48,6 +49,14 @@ def playwright():
     """The worker's one Playwright: its sync API allows one per thread (graders share it)."""
     with sync_playwright() as running:
         yield running
+
+
+@pytest.fixture(scope="module")
+def renderer(server_url, playwright):
+    """The grader's own renderer (its page per exercise, warm), one per test module."""
+    renderer = Renderer(server_url, playwright=playwright)
+    yield renderer
+    renderer.close()
 
 
 @pytest.fixture(scope="session")

@@ -27,6 +27,24 @@ EQUIVALENT: dict[tuple[str, str], str] = {
     ("shadow-tent", "«+» → «-» (line 38)"):
         "coord − offset walks the same square kernel, mirrored, and the tent's weights are the same at (x, y) "
         "and (−x, −y): the same weighted lookups in another order",
+    ("projective-rays", "1e-4 → 0.000125 (line 27)"):
+        "the start only has to clear the point's own surface: every caster the segment meets is entered "
+        "centimetres past the point or more, far beyond 1e-4 or 1.25e-4 of the segment",
+    ("projective-rays", "1.0 → 1.25 (line 44)"):
+        "past the light (t > 1) the segment would go on upwards, and every light is above every caster",
+    ("projective-rays", "1.0 → 1.25 (line 63)"):
+        "past the light (t > 1) the segment would go on upwards, and every light is above every caster",
+    ("projective-rays", "drop «- sqrt(halfChordSquared)» (line 62)"):
+        "the line's closest point to the centre lies inside the ball, after the entry and before the exit: "
+        "from a point outside the ball it is on the segment whenever the entry is (the light is outside too)",
+    **{("projective-rays", f"uniform {name} → {value}"):
+       "the lesson's casters never move: their model matrices written out are the ones the uniforms hold"
+       for name, value in (
+           ("ball", "mat4(1.1, 0.0, 0.0, 0.0, 0.0, 1.1, 0.0, 0.0, 0.0, 0.0, 1.1, 0.0, 1.8, 0.55, 0.5, 1.0)"),
+           ("base", "mat4(1.35, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.6, 0.0, 0.325, 0.25, 1.2, 1.0)"),
+           ("column", "mat4(0.45, 0.0, 0.0, 0.0, 0.0, 2.2, 0.0, 0.0, 0.0, 0.0, 0.45, 0.0, 0.9, 1.1, -1.4, 1.0)"),
+           ("cube", "mat4(0.5, 0.0, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.3, 2.2, 0.55, 1.0)"),
+           ("post", "mat4(0.5, 0.0, 0.0, 0.0, 0.0, 1.9, 0.0, 0.0, 0.0, 0.0, 0.6, 0.0, -0.6, 0.95, 1.2, 1.0)"))},
     ("ssao-term", "1e-4 → 0.000125 (line 46)"):
         "the guard only acts where d < 1.25e-4, and the only such neighbour is the pixel itself "
         "(d = 0), where v is the zero vector either way",
@@ -38,13 +56,6 @@ STUDENT_UNIFORMS = """async () => {
     const { studentUniformValues } = await import("/static/js/core/exerciseUniforms.js");
     return studentUniformValues(window.demo.gl);
 }"""
-
-
-@pytest.fixture(scope="module")
-def renderer(server_url, playwright):
-    renderer = Renderer(server_url, playwright=playwright)
-    yield renderer
-    renderer.close()
 
 
 def first_configuration_uniforms(renderer: Renderer, exercise) -> dict:

@@ -23,13 +23,6 @@ from tests.test_exercise_mutants import STUDENT_UNIFORMS
 EXERCISES = load_exercises()
 
 
-@pytest.fixture(scope="module")
-def renderer(server_url, playwright):
-    renderer = Renderer(server_url, playwright=playwright)
-    yield renderer
-    renderer.close()
-
-
 def uniforms_after(renderer: Renderer, exercise, source: str, config: dict) -> tuple[dict, dict]:
     """The student program's uniforms after a frame of `config`, and the lesson's info()."""
     render = renderer.render(exercise, source, config, SOLUTION_TIMEOUT)

@@ -89,6 +89,7 @@ BROKEN = {
                                "uniforms", "path.in.the.lesson's.info"),
     "no hidden configuration": (rename_table("hidden", "unused"), "hidden", "[hidden] table"),
     "a hidden range off the steps": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 0.995]"), "hidden.alpha", "whole number of steps"),
+    "a hidden range upside down": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [1.0, 0.0]"), "hidden.alpha", "whole number of steps"),
     "a hidden value out of range": (replace_in("exercise.toml", "alpha = [0.0, 1.0]", "alpha = [0.0, 2.0]"), "hidden.alpha", "valid values"),
     "a hidden choice the lesson lacks": (replace_in("exercise.toml", '"cyan", "yellow"]', '"cyan", "magenta"]'), "hidden.selected", "valid values"),
     "one hidden size": (replace_in("exercise.toml", "sizes = [[384, 288], [320, 256], [288, 320], [352, 224]]",

@@ -40,13 +40,6 @@ ENDLESS = FIRST.solution_source().replace(
 ).replace("material.alpha);\n}", "material.alpha + x * 1e-30);\n}")
 
 
-@pytest.fixture(scope="module")
-def renderer(server_url, playwright):
-    renderer = Renderer(server_url, playwright=playwright)
-    yield renderer
-    renderer.close()
-
-
 def passes(configs: list, pass_mark: int) -> bool:
     return bool(configs) and round(min(config.score for config in configs)) >= pass_mark
 

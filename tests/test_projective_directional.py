@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from server.exercises import load_exercises
-from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
+from server.grading.renderer import SOLUTION_TIMEOUT
+from tests.grading_cases import grading_cases
 from tests.oracle.pipeline import Draw, Scene, to_bytes
 from tests.oracle.projective_shadows import add_projective_shadows, add_shadow_surfaces, projective_draws, shadow_matrix
 from tests.oracle.rays import matrix
@@ -118,22 +119,9 @@ def test_a_directional_light_lights_from_its_direction_and_the_lesson_draws_no_s
     assert "direction" not in demo_page.info()["light"] and page.locator("#demo-status").inner_text().strip() == ""
 
 
-@pytest.fixture(scope="module")
-def renderer(server_url, playwright):
-    renderer = Renderer(server_url, playwright=playwright)
-    yield renderer
-    renderer.close()
-
-
-def grading_cases() -> list[tuple[dict, tuple[int, int]]]:
-    """The exercise's configurations at its size, and two hidden ones at their drawn sizes."""
-    hidden = [EXERCISE.hidden_draw(f"oracle:{seed}") for seed in (1, 2)]
-    return [*((config, EXERCISE.size) for config in EXERCISE.configs), *hidden]
-
-
-@pytest.mark.parametrize("case", range(len(grading_cases())))
+@pytest.mark.parametrize("case", range(len(grading_cases(EXERCISE))))
 def test_the_solutions_shadows_are_the_projection_along_the_direction(renderer, case):
-    config, size = grading_cases()[case]
+    config, size = grading_cases(EXERCISE)[case]
     render_ = renderer.render(EXERCISE, EXERCISE.solution_source(), config, SOLUTION_TIMEOUT, size=size)
     assert render_.image is not None, render_.log
     page = renderer.page(EXERCISE)

@@ -164,14 +164,19 @@ def test_the_token_check_sees_through_other_names_layout_and_order():
     assert token_runs.counted(merged) < token_runs.counted(found[0])
 
 
-# Open exercises whose answer the site gives in its own words, found by the token check
-# and not by lines: each is to be replaced by an exercise whose answer it does not give,
-# and then labelled guided, as transparency-premultiplied and shadow-poisson are.
-GIVEN_IN_OTHER_WORDS = {"projective-directional"}
+# An open exercise whose answer the site gives in its own words is guided (as
+# transparency-premultiplied, shadow-poisson and projective-directional are): the token
+# check flags each of those three, and none of the open ones.
+GIVEN_IN_OTHER_WORDS = ("transparency-premultiplied", "shadow-poisson", "projective-directional")
 
 
 def test_no_open_exercises_answer_is_served_in_other_words(served):
-    for exercise in load_exercises().values():
+    exercises = load_exercises()
+    for exercise in exercises.values():
         if exercise.kind == "open":
             own, run, where = token_check(served, exercise)
-            assert beyond_the_starter(own, run) == (exercise.id in GIVEN_IN_OTHER_WORDS), (exercise.id, own, run, where)
+            assert not beyond_the_starter(own, run), (exercise.id, own, run, where)
+    for exercise_id in GIVEN_IN_OTHER_WORDS:
+        assert exercises[exercise_id].kind == "guided"
+        own, run, where = token_check(served, exercises[exercise_id])
+        assert beyond_the_starter(own, run), (exercise_id, own, run, where)

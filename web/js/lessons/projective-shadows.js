@@ -245,6 +245,12 @@ export function drawPlain(gl, state, frame) {
   drawMarker(gl, state, frame);
 }
 
+// The casters' model matrices, named as identifiers (the projective-rays exercise
+// hands them to the student's shader as uniforms of these names).
+const CASTER_NAMES = { column: "column", "l-post": "post", "l-base": "base", cube: "cube", sphere: "ball" };
+const castersByName = (objects) =>
+  Object.fromEntries(objects.filter((object) => object.caster).map((object) => [CASTER_NAMES[object.name], Array.from(object.model)]));
+
 export function info({ objects }, frame) {
   const { params } = frame;
   return {
@@ -254,6 +260,7 @@ export function info({ objects }, frame) {
     shadowMatrix: Array.from(lessonShadowMatrix(params)), // as the lesson's own shader gets it
     shadowColour: SHADOW_COLOUR,
     shadowAlpha: params.shadowAlpha,
+    casters: castersByName(objects),
     objects: [
       ...withFloor(objects, params).map((object) => ({
         ...objectInfo(object),
