@@ -3,4 +3,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --browser --postgres
+# The lint first: ruff over the Python (pyproject.toml: [tool.ruff]), eslint over the
+# site's JavaScript (eslint.config.mjs).
+.venv/bin/ruff check server tools tests
+node_modules/.bin/eslint web/js
 exec .venv/bin/python -m pytest "$@"

@@ -45,12 +45,12 @@ import sqlalchemy as sa
 from sqlalchemy import Engine, make_url
 
 from server.backup import BackupFailed, backup, restore
+from server.clock import utc
 from server.database import DATABASE_VARIABLE, SQLITE_FILE, create_database_engine, database_url, migrate
 from server.i18n import both_languages
 from server.sessions import replace_instructor_secret
 from server.settings import SettingsError, load_settings
 from server.storage import data_dir
-from server.clock import utc
 from server.tables import gradings, submissions
 
 SECONDS_PER_DAY = 86400.0

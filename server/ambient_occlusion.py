@@ -20,7 +20,6 @@ import numpy as np
 
 from server import ray_scene
 from server.ray_scene import Progress, Scene, grey_image, primary_hits, span, stratified_square
-from server.ray_scene import DEFAULT_CAMERA, orbit_camera  # the page's default view, for the tests and the benchmark
 from server.static import WEB_DIR
 
 SCENE_FILE = WEB_DIR / "scenes" / "ssao.json"

@@ -13,15 +13,24 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.types import ASGIApp
 from uvicorn.middleware.proxy_headers import ProxyHeadersMiddleware
 
-from server import (api, exercise_pages, instructor_auth, instructor_pages, join_pages, pages, quiz_pages,
-                    reference_api, submissions)
+from server import (
+    api,
+    exercise_pages,
+    instructor_auth,
+    instructor_pages,
+    join_pages,
+    pages,
+    quiz_pages,
+    reference_api,
+    submissions,
+)
 from server.clock import Clock, system_clock
 from server.database import create_database_engine, migrate
 from server.exercises import load_exercises
 from server.grading.queue import GradingQueue
 from server.http_policy import BodyCap, HeadAsGet, RelativeRedirects, SecurityHeaders, echoed
-from server.quizzes import load_quizzes
 from server.i18n import both_languages
+from server.quizzes import load_quizzes
 from server.sessions import ensure_instructor_secret, signed_in_student
 from server.settings import Settings, load_settings
 from server.static import IMPORT_MAP, VENDOR_DIRS, WEB_DIR, RevalidatedStaticFiles, is_public

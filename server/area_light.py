@@ -28,10 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from server.ray_scene import (
-    Progress, Scene, column_major, look_at, objects_from, primary_hits, span, stratified_square,
-)
-from server.ray_scene import DEFAULT_CAMERA, orbit_camera  # the page's default view, for the tests and the benchmark
+from server.ray_scene import Progress, Scene, column_major, look_at, objects_from, primary_hits, span, stratified_square
 from server.static import WEB_DIR
 
 SCENE_FILE = WEB_DIR / "scenes" / "shadow-mapping.json"

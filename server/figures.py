@@ -26,7 +26,14 @@ import numpy as np
 from server.ambient_occlusion import RAYS, SEED, hemisphere_directions
 from server.catalog import DEMOS_BY_SLUG
 from server.ray_scene import (
-    DEFAULT_TARGET, column_major, look_at, model_matrix, orbit_camera, perspective, rotation, stratified_square,
+    DEFAULT_TARGET,
+    column_major,
+    look_at,
+    model_matrix,
+    orbit_camera,
+    perspective,
+    rotation,
+    stratified_square,
 )
 from server.static import WEB_DIR
 

@@ -12,12 +12,10 @@ from __future__ import annotations
 
 import base64
 import hashlib
-
 from urllib.parse import urlsplit
 
 from jinja2.utils import htmlsafe_json_dumps
 from markupsafe import Markup
-
 from starlette.datastructures import Headers, MutableHeaders
 from starlette.exceptions import HTTPException
 from starlette.responses import JSONResponse

@@ -21,8 +21,14 @@ from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from server.classes import on_sign_in_thread
 from server.csrf import CSRF_FIELD, CSRF_HEADER, anonymous_form_page, check_csrf, csrf_refused
 from server.i18n import both_languages
-from server.sessions import (INSTRUCTOR_COOKIE, end_instructor_sessions, end_sessions, instructor_secret_matches, instructor_session,
-                             start_instructor_session)
+from server.sessions import (
+    INSTRUCTOR_COOKIE,
+    end_instructor_sessions,
+    end_sessions,
+    instructor_secret_matches,
+    instructor_session,
+    start_instructor_session,
+)
 from server.throttles import SECRET_BY_ADDRESS, address_of
 
 LOGIN_PATH = "/instructor/login"

@@ -22,8 +22,8 @@ import math
 import re
 import unicodedata
 from datetime import datetime, timezone
-from urllib.parse import quote
 from typing import Annotated
+from urllib.parse import quote
 
 from fastapi import APIRouter, Depends, Form, HTTPException, Path, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response

@@ -24,7 +24,7 @@ from fastapi import APIRouter, Form, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from sqlalchemy import Engine
 
-from server.classes import JoinRefused, Joined, join, on_sign_in_thread
+from server.classes import Joined, JoinRefused, join, on_sign_in_thread
 from server.csrf import anonymous_form_page, check_csrf, page_setting_cookies
 from server.exercise_settings import shown
 from server.http_policy import echoed

@@ -13,6 +13,7 @@ from jinja2 import pass_context
 from markupsafe import Markup
 
 from server.catalog import DEMOS, DEMOS_BY_SLUG, SECTIONS, Demo, demo_schema
+from server.clock import utc
 from server.exercise_settings import COURSE_TIME_ZONE
 from server.figures import figure, shown
 from server.http_policy import ECHOED_CHARACTERS, echoed, json_in_html
@@ -20,7 +21,6 @@ from server.i18n import choose_language, translate
 from server.listings import Listing, region, shader_constant, whole_file
 from server.quiz_view import quiz_context
 from server.script_messages import script_messages
-from server.clock import utc
 
 templates = Jinja2Templates(directory=str(Path(__file__).with_name("templates")))
 router = APIRouter()

@@ -36,7 +36,14 @@ from server.catalog import DEMOS_BY_SLUG
 from server.i18n import both_languages
 from server.ray_scene import column_major
 from server.reference_jobs import (
-    KEY, MAX_PENDING, Busy, ReferenceJobs, ReferenceRequest, cache_dir, image_path, mark_used,
+    KEY,
+    MAX_PENDING,
+    Busy,
+    ReferenceJobs,
+    ReferenceRequest,
+    cache_dir,
+    image_path,
+    mark_used,
 )
 from server.reference_kinds import AreaLightRequest, OcclusionRequest
 

@@ -44,8 +44,8 @@ from starlette.datastructures import MutableHeaders
 from starlette.types import Scope
 
 from server import exercise_settings
-from server.admin import prune_anonymous_daily
 from server import submission_store as store
+from server.admin import prune_anonymous_daily
 from server.csrf import CSRF_HEADER, check_csrf
 from server.database import storable
 from server.exercise_settings import SubmissionRefused

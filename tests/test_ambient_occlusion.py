@@ -11,7 +11,7 @@ import pytest
 import server.ambient_occlusion as ao
 from server.ambient_occlusion import accessibility
 from server.ray_scene import Scene, SceneObject, column_major, model_matrix, primary_hits, stratified_square
-from tests.oracle.rays import Rays, camera_rays, hit_object, nearest_hit
+from tests.oracle.rays import camera_rays, hit_object, nearest_hit
 
 RADIUS = 0.5
 # A plane this large is infinite for rays of length RADIUS from points near its centre.

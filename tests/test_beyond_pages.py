@@ -79,8 +79,8 @@ def test_the_beyond_page_is_the_lesson_page_with_its_own_explanation_and_no_quiz
     whose answers are kept per lesson, only on the lesson's page."""
     lesson, beyond = client.get(f"/demos/{slug}").text, client.get(f"/demos/{slug}/beyond").text
     assert page_data(beyond) == page_data(lesson)
-    after_the_text = lambda html: html.split('<section class="listings">', 1)[1]  # listings and diagram
-    assert after_the_text(beyond) == after_the_text(lesson)
+    listings_and_diagram = [html.split('<section class="listings">', 1)[1] for html in (beyond, lesson)]
+    assert listings_and_diagram[0] == listings_and_diagram[1]
     assert 'class="questions quiz"' in lesson and 'class="questions quiz"' not in beyond
 
 

@@ -824,7 +824,7 @@ def test_a_locked_student_is_told_until_when_in_both_languages_and_the_page_pass
     monkeypatch.delenv(QUEUE_VARIABLE, raising=False)
     with live_server() as url:
         database = create_database_engine(f"sqlite:///{tmp_path / SQLITE_FILE}")
-        class_id = classes.create_class(database, "VJ1221 A", "2026-2027")
+        classes.create_class(database, "VJ1221 A", "2026-2027")
         with database.connect() as connection:
             code = connection.execute(sa.select(classes.classes.c.join_code)).scalar_one()
         joined = classes.join(database, code, "al500001", "Ana")

@@ -18,8 +18,7 @@ from server.app import create_app
 from server.database import SQLITE_FILE, migrate
 from server.exercise_settings import ExerciseSettings, SubmissionRefused
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import (INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, STUDENT_COOKIE, STUDENT_SALT, instructor_version,
-                             signing_key)
+from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, STUDENT_COOKIE, STUDENT_SALT, instructor_version, signing_key
 from server.storage import DATA_VARIABLE
 from server.tables import students
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)

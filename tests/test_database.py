@@ -7,10 +7,9 @@ from datetime import datetime, timezone
 
 import pytest
 import sqlalchemy as sa
-from sqlalchemy.exc import IntegrityError
-
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
+from sqlalchemy.exc import IntegrityError
 
 from server import classes, tables
 from server.database import create_database_engine, database_url, migrate

@@ -72,8 +72,9 @@ class InstantRenderer:
     browser_version = "test"
 
     def render(self, exercise, source, config, limit, size, role="student"):
-        from server.grading.renderer import Render
         import numpy as np
+
+        from server.grading.renderer import Render
 
         value = int(config["alpha"] * 100)
         return Render(np.full((size[1], size[0], 4), value, np.uint8), None, False, 0.001)

@@ -15,8 +15,8 @@ import pytest
 from server.exercises import load_exercises
 from server.grading import grade as grading
 from server.grading import renderer as renderer_module
-from server.grading.check import MIN_MARGIN, answers, expected, grade_patiently, margin
 from server.grading.caches import RecentImages
+from server.grading.check import MIN_MARGIN, answers, expected, grade_patiently, margin
 from server.grading.grade import (
     MAX_SOURCE_BYTES,
     Overloaded,

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import signal
 import time
-from datetime import datetime, timezone
 from concurrent.futures import ThreadPoolExecutor
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Iterator
 
@@ -27,9 +27,9 @@ from server.exercises import load_exercises
 from server.grading import queue as grading_queue
 from server.grading.grade import MAX_SOURCE_BYTES, GradeResult, Overloaded
 from server.grading.queue import QUEUE_VARIABLE, GradingQueue
-from server.submissions import CLIENT_COOKIE
 from server.png import decode_png
 from server.storage import DATA_VARIABLE
+from server.submissions import CLIENT_COOKIE
 from server.tables import gradings, submissions
 from tests.test_grading import ENDLESS
 from tools.live_server import grader_process, server_process

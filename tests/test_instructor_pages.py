@@ -19,8 +19,7 @@ from server import classes, exercise_settings
 from server import submission_store as store
 from server.exercise_settings import ExerciseSettings
 from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, INSTRUCTOR_SESSION_SECONDS, signing_key
-from tests.test_class_submissions import (DEADLINE, EXERCISE, SECOND, a_class, as_instructor, as_student, site,  # noqa: F401
-                                          submit)
+from tests.test_class_submissions import DEADLINE, EXERCISE, SECOND, a_class, as_instructor, as_student, site, submit  # noqa: F401
 
 CLASS_ROUTES = ["/instructor/classes/{c}", "/instructor/classes/{c}/grades.csv"]
 PAGES = ["/instructor", *CLASS_ROUTES, "/instructor/students/{s}/exercises/" + EXERCISE, "/instructor/regrades/1"]

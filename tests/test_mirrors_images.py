@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png

@@ -13,7 +13,6 @@ import base64
 import re
 
 import numpy as np
-import pytest
 
 from tests.oracle.phong import phong
 from tests.oracle.pipeline import Scene, over, quantize, to_bytes

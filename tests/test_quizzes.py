@@ -113,7 +113,7 @@ def test_a_students_answer_is_stored_once_and_counted_on_the_dashboard(site):
     again = client.get("/api/quizzes/shadow-mapping", headers=first).json()
     assert again["answered"][item.id]["choice"] == item.right and again["answered"][item.id]["correct"] is True
     page = client.get(f"/instructor?class={class_id}", headers=as_instructor(client)).text
-    row = re.search(rf"<tr><th scope=\"row\">[^<]*</th>\s*<td><ul class=\"quiz-counts\">(.*?)</ul>", page, re.S)
+    row = re.search(r"<tr><th scope=\"row\">[^<]*</th>\s*<td><ul class=\"quiz-counts\">(.*?)</ul>", page, re.S)
     assert row is not None
     table = page[page.index('id="quiz-counts-shadow-mapping"'):]
     listed = re.search(r"<ul class=\"quiz-counts\">(.*?)</ul>", table, re.S).group(1)

@@ -15,7 +15,6 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server import secrecy
-from tests import token_runs
 from server.app import create_app
 from server.catalog import DEMOS
 from server.database import SQLITE_FILE
@@ -23,6 +22,7 @@ from server.exercises import EXERCISES_DIR, load_exercises
 from server.grading.queue import QUEUE_VARIABLE
 from server.static import WEB_DIR
 from server.storage import DATA_VARIABLE
+from tests import token_runs
 
 LINK = re.compile(r"""(?:href|src)=["']([^"'#]+)""")
 # The libraries under /vendor/ are npm's (server/secrecy.py); the images are not text.

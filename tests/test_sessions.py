@@ -15,8 +15,14 @@ from itsdangerous import URLSafeTimedSerializer
 from server import admin, sessions
 from server.app import create_app
 from server.instructor_auth import require_instructor_api, require_instructor_csrf, require_instructor_page
-from server.sessions import (INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, INSTRUCTOR_SESSION_SECONDS, STUDENT_COOKIE,
-                             STUDENT_SALT, signing_key)
+from server.sessions import (
+    INSTRUCTOR_COOKIE,
+    INSTRUCTOR_SALT,
+    INSTRUCTOR_SESSION_SECONDS,
+    STUDENT_COOKIE,
+    STUDENT_SALT,
+    signing_key,
+)
 from server.tables import settings
 
 SECRET = "the-instructor-secret"

@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 
 import server.reference_jobs as reference_jobs
 import server.storage as storage
-from server import area_light
+from server import area_light, ray_scene
 from server.app import create_app
 from server.catalog import DEMOS_BY_SLUG
 from server.png import decode_png
@@ -20,7 +20,7 @@ from tests.test_ssao_reference_api import HeldWorker, as_the_page_prints, assert
 
 ROUTE = "/api/shadow-mapping/reference"
 WIDTH, HEIGHT = 48, 32
-VIEW, PROJECTION = area_light.orbit_camera(**area_light.DEFAULT_CAMERA, aspect=WIDTH / HEIGHT)
+VIEW, PROJECTION = ray_scene.orbit_camera(**ray_scene.DEFAULT_CAMERA, aspect=WIDTH / HEIGHT)
 LIGHT = {"lightX": -4.0, "lightY": 5.0, "lightZ": 0.5, "lightSize": 0.5}
 GOOD = {"view": numbers(VIEW), "projection": numbers(PROJECTION), "width": WIDTH, "height": HEIGHT, **LIGHT}
 PARAMS = {param.name: param for param in DEMOS_BY_SLUG["shadow-mapping"].params}

@@ -13,9 +13,10 @@ from fastapi.testclient import TestClient
 
 import server.reference_jobs as reference_jobs
 import server.storage as storage
-from server.ambient_occlusion import DEFAULT_CAMERA, RAYS, load_scene, orbit_camera, primary_hits
+from server.ambient_occlusion import RAYS, load_scene, primary_hits
 from server.app import create_app
 from server.png import decode_png
+from server.ray_scene import DEFAULT_CAMERA, orbit_camera
 from server.reference_kinds import OcclusionRequest
 
 WIDTH, HEIGHT = 64, 48

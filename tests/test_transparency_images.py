@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import pytest
-
 import numpy as np
+import pytest
 
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, compare, read_png
 from tests.oracle import oit

@@ -15,8 +15,7 @@ import pytest
 from tests.expected_images import assert_each_mistake_rejected
 from tests.oracle.pipeline import to_bytes
 from tests.oracle.transparency import transparency_draws
-from tests.test_transparency_oracle import (TOLERANCE, assert_matches, blue_alone_measured, differing_pixels,
-                                           expected_and_actual)
+from tests.test_transparency_oracle import TOLERANCE, assert_matches, blue_alone_measured, differing_pixels, expected_and_actual
 
 PREMULTIPLIED = {"alphaMode": "premultiplied"}
 GLASS = ("red", "green", "blue", "cyan", "yellow")

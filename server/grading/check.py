@@ -15,7 +15,6 @@ from server.exercises import Exercise, verdict
 from server.grading.grade import GradeResult, Overloaded, grade
 from server.grading.renderer import Renderer
 
-
 MIN_MARGIN = 30  # points between the lowest right score and the highest wrong one
 
 

@@ -29,7 +29,6 @@ one is 80 points or more in every exercise (check.MIN_MARGIN asks 30).
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os

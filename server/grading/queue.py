@@ -65,7 +65,6 @@ from huey import PriorityRedisHuey, SqliteHuey
 from huey.api import Huey, Result
 from huey.constants import EmptyData
 from huey.consumer import Consumer
-
 from sqlalchemy import Connection, Engine
 
 from server import submission_store as store

@@ -28,7 +28,6 @@ renderer's marker) and a new one is launched.
 from __future__ import annotations
 
 import base64
-import functools
 import hashlib
 import os
 import signal

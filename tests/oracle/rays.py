@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
 # Shadow rays start on a surface: crossings closer than this to either end do not count.
 SEGMENT_EPSILON = 1e-5
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from tests.oracle.pipeline import Draw, Scene
 
-
 # Lecture, "Ejemplo de transparencia": alpha 0.3, 0.5 and 0.7.
 LECTURE_ALPHAS = {"red": 0.3, "green": 0.5, "blue": 0.7}
 
