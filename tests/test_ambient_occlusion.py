@@ -10,7 +10,16 @@ import pytest
 
 import server.ambient_occlusion as ao
 from server.ambient_occlusion import accessibility
-from server.ray_scene import Scene, SceneObject, column_major, model_matrix, primary_hits, stratified_square
+from server.ray_scene import (
+    DEFAULT_CAMERA,
+    Scene,
+    SceneObject,
+    column_major,
+    model_matrix,
+    orbit_camera,
+    primary_hits,
+    stratified_square,
+)
 from tests.oracle.rays import camera_rays, hit_object, nearest_hit
 
 RADIUS = 0.5
@@ -122,7 +131,7 @@ def test_floor_in_the_corner_of_two_walls_matches_the_disk(a, b):
 
 
 def default_view(width: int, height: int) -> tuple[list[float], list[float]]:
-    return ao.orbit_camera(**ao.DEFAULT_CAMERA, aspect=width / height)
+    return orbit_camera(**DEFAULT_CAMERA, aspect=width / height)
 
 
 def test_primary_hits_agree_with_the_oracle_on_the_default_view():

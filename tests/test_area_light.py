@@ -13,7 +13,7 @@ import pytest
 import server.area_light as al
 from server.area_light import LitScene, light_axes, visibility, visibility_image
 from server.catalog import DEMOS_BY_SLUG
-from server.ray_scene import SceneObject, model_matrix, orbit_camera, primary_hits
+from server.ray_scene import DEFAULT_CAMERA, SceneObject, model_matrix, orbit_camera, primary_hits
 from tests.oracle.rays import segment_crossings
 
 # A plane this large is infinite for every ray here.
@@ -139,7 +139,7 @@ def test_the_light_faces_its_target_as_the_light_camera_does():
 
 
 def default_view(width: int, height: int) -> tuple[list[float], list[float]]:
-    return orbit_camera(**al.DEFAULT_CAMERA, aspect=width / height)
+    return orbit_camera(**DEFAULT_CAMERA, aspect=width / height)
 
 
 def test_a_small_light_casts_the_point_lights_hard_shadow():
