@@ -28,8 +28,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from server.exercises import Exercise
-from server.grading import grade
 from server.grading.check import answers, is_right
+from server.grading import grade
 from server.grading.grade import comparer, hidden_draws, listed_images, listed_reference, scored
 from server.grading.renderer import Renderer
 from server.static import ROOT
