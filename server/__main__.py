@@ -6,8 +6,8 @@ import argparse
 
 import uvicorn
 
-from server.i18n import both_languages
-from server.manifest import LessonError
+from server.lessons.manifest import LessonError
+from server.site.i18n import both_languages
 
 
 def main() -> None:
@@ -15,7 +15,7 @@ def main() -> None:
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--port", type=int, default=8000)
     parser.add_argument("--graders", type=int, default=1, metavar="N",
-                        help="grading threads, each with its own Chromium (0: leave it to `python -m server.grader`)")
+                        help="grading threads, each with its own Chromium (0: leave it to `python -m server.grading.grader`)")
     args = parser.parse_args()
     if args.graders < 0:
         parser.error("--graders must be 0 or more")
@@ -23,9 +23,9 @@ def main() -> None:
     host = "127.0.0.1" if args.host in ("0.0.0.0", "::", "") else args.host
     try:  # the lessons' manifests are read when the app's modules are first imported
         from server.app import create_app
-        from server.exercises import ExerciseError
-        from server.quizzes import QuizError
-        from server.settings import SettingsError, load_settings
+        from server.exercises.exercise import ExerciseError
+        from server.quizzes.quiz import QuizError
+        from server.site.settings import SettingsError, load_settings
     except LessonError as error:  # a lesson's manifest: say which file and field, do not start
         raise SystemExit(f"Realismo visual will not start: {error}") from None
     try:

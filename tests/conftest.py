@@ -5,14 +5,14 @@ import os
 import pytest
 from playwright.sync_api import sync_playwright
 
-from server.browser import launch
+from server.grading.browser import launch
 from server.grading.renderer import Renderer
 from server.local_site import live_server
 from tests.browser_page import DemoPage
 
 FAILED = pytest.StashKey[bool]()
 # FastAPI's TestClient asks for the host «testserver»: allowed beside the loopback's
-# (server/settings.py), in the tests' own processes and in the servers they start.
+# (server/site/settings.py), in the tests' own processes and in the servers they start.
 os.environ.setdefault("REALISMO_ALLOWED_HOSTS", "testserver,localhost,127.0.0.1")
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from server.png import read_png, write_png
+from server.site.png import read_png, write_png
 
 EXPECTED_DIR = Path(__file__).with_name("expected")
 FAILURES_DIR = Path(__file__).with_name("failures")

@@ -3,7 +3,7 @@ configurations at its grading size, and two of its hidden draws at their drawn s
 
 from __future__ import annotations
 
-from server.exercises import Exercise
+from server.exercises.exercise import Exercise
 
 
 def grading_cases(exercise: Exercise) -> list[tuple[dict, tuple[int, int]]]:

@@ -9,8 +9,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from server.exercises import Exercise
-from server.grading.hidden_check import SEEDS, hidden_check_key, seed
+from server.exercises.exercise import Exercise
+from server.grading.hidden_check import hidden_check_key, seed
 
 RECORDS = Path(__file__).with_name("expected") / "hidden-draws"
 
@@ -31,6 +31,7 @@ def current_record(exercise: Exercise) -> dict:
 
 def spot_check(record: dict) -> tuple[int, str]:
     """The one seed of the record graded again at every run (its index, and the seed a
-    submission would have), another for each key."""
-    index = int(record["key"], 16) % SEEDS
+    submission would have): drawn from the key it was recorded under, so another for each
+    recording, and the same while a record is only re-keyed (code moved, outcomes unchanged)."""
+    index = record["spot"]
     return index, seed(index)

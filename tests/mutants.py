@@ -20,7 +20,7 @@ import re
 import sys
 from dataclasses import dataclass
 
-from server.exercises import Exercise, load_exercises
+from server.exercises.exercise import Exercise, load_exercises
 
 TOKEN = re.compile(
     r"(?P<space>\s+)|(?P<comment>//[^\n]*)"

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Iterator
 
 from server.local_site import free_port
-from server.postgres_binaries import postgres_binary
+from server.records.postgres_binaries import postgres_binary
 
 SERVER_ACCOUNT = "postgres"
 

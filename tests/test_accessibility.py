@@ -15,10 +15,10 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.catalog import DEMOS
-from server.exercises import load_exercises
-from server.i18n import translate
-from server.quizzes import load_quizzes
+from server.exercises.exercise import load_exercises
+from server.lessons.catalog import DEMOS
+from server.quizzes.quiz import load_quizzes
+from server.site.i18n import translate
 from tests.browser_page import IGNORED_CONSOLE
 
 AXE_SOURCE = (Path(__file__).resolve().parent.parent / "node_modules" / "axe-core" / "axe.min.js").read_text()

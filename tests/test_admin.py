@@ -18,16 +18,17 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from server import submission_store as store
-from server.admin import KINDS, Tally, _database, kind_of, main, prune, usage
+from server.admin import main, open_database
 from server.app import create_app
-from server.database import SQLITE_FILE, create_database_engine
 from server.grading.queue import QUEUE_VARIABLE
-from server.i18n import translate
-from server.png import encode_png
-from server.static import ROOT
-from server.storage import DATA_VARIABLE
-from server.tables import gradings
+from server.records import submission_store as store
+from server.records.database import SQLITE_FILE, create_database_engine
+from server.records.retention import KINDS, Tally, kind_of, prune, usage
+from server.records.storage import DATA_VARIABLE
+from server.records.tables import gradings
+from server.site.i18n import translate
+from server.site.paths import ROOT
+from server.site.png import encode_png
 from tests.test_exercise_page import SIZE, wait_ready
 
 DAY = 86400.0
@@ -111,7 +112,7 @@ def data(tmp_path) -> FakeData:
     database.close()
     fake.expected["queue"].add(queue.stat().st_size)
     # A data directory from before the database: its first start imports the files (migration 0003).
-    _database(fake.path).dispose()
+    open_database(fake.path).dispose()
     fake.expected["database"].add((fake.path / SQLITE_FILE).stat().st_size)
     return fake
 

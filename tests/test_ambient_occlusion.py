@@ -1,4 +1,4 @@
-"""The SSAO lesson's ray-traced reference (server/ambient_occlusion.py) against cases
+"""The SSAO lesson's ray-traced reference (server/references/ambient_occlusion.py) against cases
 with a known answer, and its primary visibility against the tests' own oracle."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-import server.ambient_occlusion as ao
-from server.ambient_occlusion import accessibility
-from server.ray_scene import (
+import server.references.ambient_occlusion as ao
+from server.references.ambient_occlusion import accessibility
+from server.references.ray_scene import (
     DEFAULT_CAMERA,
     Scene,
     SceneObject,

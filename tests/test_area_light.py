@@ -1,4 +1,4 @@
-"""The shadow-mapping lesson's ground truth (server/area_light.py) against cases with a
+"""The shadow-mapping lesson's ground truth (server/references/area_light.py) against cases with a
 known answer: a square light seen whole, not at all, cut by a straight edge (the
 penumbra), hidden in part by the point's own surface, shrunk to a point light, and the
 scene file placed as the page places it."""
@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-import server.area_light as al
-from server.area_light import LitScene, light_axes, visibility, visibility_image
-from server.catalog import DEMOS_BY_SLUG
-from server.ray_scene import DEFAULT_CAMERA, SceneObject, model_matrix, orbit_camera, primary_hits
+import server.references.area_light as al
+from server.lessons.catalog import DEMOS_BY_SLUG
+from server.references.area_light import LitScene, light_axes, visibility, visibility_image
+from server.references.ray_scene import DEFAULT_CAMERA, SceneObject, model_matrix, orbit_camera, primary_hits
 from tests.oracle.rays import segment_crossings
 
 # A plane this large is infinite for every ray here.

@@ -23,12 +23,14 @@ from alembic.config import Config
 from alembic.script import ScriptDirectory
 from sqlalchemy import Engine, make_url
 
-from server import admin, backup, classes, tables
-from server.database import DATABASE_VARIABLE, MIGRATIONS, SQLITE_FILE, create_database_engine, migrate
+from server import admin
+from server.classroom import classes
 from server.local_site import free_port
-from server.postgres_binaries import postgres_binary
-from server.static import ROOT
-from server.storage import DATA_VARIABLE
+from server.records import backup, tables
+from server.records.database import DATABASE_VARIABLE, MIGRATIONS, SQLITE_FILE, create_database_engine, migrate
+from server.records.postgres_binaries import postgres_binary
+from server.records.storage import DATA_VARIABLE
+from server.site.paths import ROOT
 from tests import postgres
 
 NOW = datetime(2026, 10, 5, 9, 30, tzinfo=timezone.utc)

@@ -1,4 +1,4 @@
-"""Each lesson's page beyond the lecture (server/pages.py, `/demos/<slug>/beyond`, declared by
+"""Each lesson's page beyond the lecture (server/lessons/routes.py, `/demos/<slug>/beyond`, declared by
 its manifest's [beyond]): the same page and module as the lesson's, with the explanation the
 lecture leaves out. The lesson page keeps the lecture's text and its quiz; the two pages link
 to each other keeping the state, and the lesson page points to the other one when its state
@@ -13,10 +13,10 @@ from urllib.parse import parse_qsl, urlsplit
 import pytest
 from fastapi.testclient import TestClient
 
-from server import pages
 from server.app import create_app
-from server.catalog import DEMOS_BY_SLUG
-from server.i18n import LANGUAGES, translate
+from server.lessons import routes as lesson_routes
+from server.lessons.catalog import DEMOS_BY_SLUG
+from server.site.i18n import LANGUAGES, translate
 
 # What moved, by the message key of each paragraph, and the live formulas that moved with it.
 MOVED = {
@@ -118,7 +118,7 @@ def test_a_lesson_without_a_beyond_page_answers_the_sites_404(client, lang):
 
 def test_a_lesson_not_built_yet_has_no_beyond_page_either(client, monkeypatch):
     demo = DEMOS_BY_SLUG["transparency"]
-    monkeypatch.setitem(pages.DEMOS_BY_SLUG, "transparency", dataclasses.replace(demo, built=False))
+    monkeypatch.setitem(lesson_routes.DEMOS_BY_SLUG, "transparency", dataclasses.replace(demo, built=False))
     response = client.get("/demos/transparency/beyond")
     assert response.status_code == 404 and "todavía no está disponible" in response.text
 

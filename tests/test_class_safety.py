@@ -21,13 +21,13 @@ import pytest
 import sqlalchemy as sa
 from fastapi.testclient import TestClient
 
-from server import classes
 from server.app import create_app
-from server.database import SQLITE_FILE
+from server.classroom import classes
+from server.classroom.sessions import INSTRUCTOR_COOKIE, STUDENT_COOKIE
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import INSTRUCTOR_COOKIE, STUDENT_COOKIE
-from server.storage import DATA_VARIABLE
-from server.tables import students, submissions
+from server.records.database import SQLITE_FILE
+from server.records.storage import DATA_VARIABLE
+from server.records.tables import students, submissions
 from tests.test_class_submissions import Clock
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)
 
@@ -135,7 +135,7 @@ def test_ten_wrong_pins_lock_the_student_even_with_the_right_pin(site):
 def test_the_students_own_right_pin_does_not_shorten_the_next_lock(site):
     """An attacker who waits out each lock while the student signs in between would get ten
     guesses an hour again and again: each lock is twice the last until the instructor gives
-    a new PIN, a right PIN in between or not (server/throttles.py: 245 guesses at most in a
+    a new PIN, a right PIN in between or not (server/records/throttles.py: 245 guesses at most in a
     15-week semester)."""
     code = new_class(site)
     pin = joined_pin(join(site.computer(("10.0.0.1", 1)), code))
@@ -177,7 +177,7 @@ def test_a_student_who_signs_in_often_is_never_locked_nor_kept_waiting(site):
 def test_locks_doubled_past_any_semester_still_end_on_a_date(site):
     """The count of locks is never forgotten but by the instructor's new PIN: however many
     there are, the next lock (and every delay) is a date, not an overflow and a 500."""
-    from server.tables import throttles
+    from server.records.tables import throttles
 
     code = new_class(site)
     pin = joined_pin(join(site.computer(("10.0.0.1", 1)), code))
@@ -188,7 +188,7 @@ def test_locks_doubled_past_any_semester_still_end_on_a_date(site):
     assert join(attacker, code, pin=wrong(pin)).status_code == 401
     locked = join(attacker, code, pin=pin)
     assert locked.status_code == 429 and int(locked.headers["retry-after"]) > 3600 * 24 * 365
-    from server.throttles import CODE_BY_ADDRESS, Throttle
+    from server.records.throttles import CODE_BY_ADDRESS, Throttle
     assert Throttle("t", 60, free=0, first_delay=0.5, longest_delay=10).delay(5000) == 10
     assert CODE_BY_ADDRESS.delay(10 ** 6) == CODE_BY_ADDRESS.longest_delay
 
@@ -321,7 +321,7 @@ def test_new_records_from_one_address_past_a_class_are_answered_ever_later(tmp_p
 
 
 def test_a_short_instructor_secret_stops_the_server_and_says_why(tmp_path, monkeypatch):
-    from server.settings import SettingsError
+    from server.site.settings import SettingsError
 
     monkeypatch.setenv(DATA_VARIABLE, str(tmp_path))
     monkeypatch.setenv("REALISMO_INSTRUCTOR_SECRET", "short-secret")
@@ -333,7 +333,7 @@ def test_python_m_server_refuses_a_short_secret(tmp_path):
     import subprocess
     import sys
 
-    from server.static import ROOT
+    from server.site.paths import ROOT
 
     environment = {"PATH": "/usr/bin:/bin", DATA_VARIABLE: str(tmp_path), "REALISMO_INSTRUCTOR_SECRET": "1234"}
     done = subprocess.run([sys.executable, "-m", "server", "--port", "1", "--graders", "0"], cwd=ROOT,
@@ -537,7 +537,7 @@ def test_a_forged_host_is_refused_and_redirects_never_leave_the_site(tmp_path, m
     client = TestClient(app, raise_server_exceptions=False)
     refused = client.get("/instructor/", headers={"host": "evil.example"}, follow_redirects=False)
     assert refused.status_code == 400 and "evil" not in refused.headers.get("location", "")
-    from server.settings import load_settings
+    from server.site.settings import load_settings
 
     anywhere = create_app(database_url=f"sqlite:///{tmp_path / 'other.sqlite3'}",
                           settings=load_settings(allowed_hosts=["*"]))
@@ -546,7 +546,7 @@ def test_a_forged_host_is_refused_and_redirects_never_leave_the_site(tmp_path, m
 
 
 def test_the_default_hosts_are_the_loopbacks(monkeypatch):
-    from server.settings import LOOPBACK_HOSTS, load_settings
+    from server.site.settings import LOOPBACK_HOSTS, load_settings
 
     monkeypatch.delenv("REALISMO_ALLOWED_HOSTS")
     assert load_settings().allowed_hosts == list(LOOPBACK_HOSTS)
@@ -557,7 +557,7 @@ def test_x_forwarded_for_counts_only_from_a_trusted_proxy(tmp_path, monkeypatch)
     """The same wrong codes, each claiming another address: one address to the throttle
     (the last ones held back), unless REALISMO_TRUSTED_PROXIES names the sender (a reverse
     proxy), when each is an address of its own."""
-    from server.settings import load_settings
+    from server.site.settings import load_settings
 
     monkeypatch.setenv(DATA_VARIABLE, str(tmp_path))
 
@@ -576,7 +576,7 @@ def test_x_forwarded_for_counts_only_from_a_trusted_proxy(tmp_path, monkeypatch)
 
 def test_every_sender_trusted_as_a_proxy_is_refused_at_start(monkeypatch):
     """`*` would let any client claim any address (uvicorn believes the leftmost one)."""
-    from server.settings import SettingsError, load_settings
+    from server.site.settings import SettingsError, load_settings
 
     monkeypatch.setenv("REALISMO_TRUSTED_PROXIES", "127.0.0.1, *")
     with pytest.raises(SettingsError, match="REALISMO_TRUSTED_PROXIES.*no puede ser «\\*».*cannot be «\\*»"):
@@ -584,7 +584,7 @@ def test_every_sender_trusted_as_a_proxy_is_refused_at_start(monkeypatch):
 
 
 def test_a_backup_is_readable_by_its_owner_only(site, tmp_path):
-    from server.backup import backup
+    from server.records.backup import backup
 
     file = tmp_path / "copy.backup"
     backup(site.app.state.database.url.render_as_string(hide_password=False), file)
@@ -788,7 +788,7 @@ def test_a_nul_character_is_a_422_in_both_languages_on_either_database(site):
 
 def test_old_anonymous_submissions_and_their_images_are_deleted_and_the_class_ones_kept(site, tmp_path):
     from server import admin
-    from server import submission_store as store
+    from server.records import submission_store as store
 
     code = new_class(site)
     student = site.computer()
@@ -815,9 +815,9 @@ def test_old_anonymous_submissions_and_their_images_are_deleted_and_the_class_on
 @pytest.mark.parametrize("size", [(1280, 720), (390, 844)])
 def test_a_locked_student_is_told_until_when_in_both_languages_and_the_page_passes_axe(browser, tmp_path,
                                                                                      monkeypatch, size):
-    from server.database import create_database_engine
     from server.local_site import live_server
-    from server.throttles import PIN_BY_STUDENT
+    from server.records.database import create_database_engine
+    from server.records.throttles import PIN_BY_STUDENT
     from tests.test_accessibility import assert_no_blocking, axe_violations
 
     monkeypatch.setenv(DATA_VARIABLE, str(tmp_path))
@@ -861,7 +861,7 @@ def test_a_locked_student_is_told_until_when_in_both_languages_and_the_page_pass
 
 def test_the_server_itself_deletes_old_anonymous_submissions_when_it_starts(site):
     """As it does once a day after: nobody has to remember `admin prune`."""
-    from server import submission_store as store
+    from server.records import submission_store as store
 
     old = site.computer(("10.4.0.1", 1)).post(SUBMIT, json={"source": "// a week and a day old"}).json()["id"]
     site.later(days=8)

@@ -12,15 +12,22 @@ import sqlalchemy as sa
 from fastapi.testclient import TestClient
 from itsdangerous import URLSafeTimedSerializer
 
-from server import classes, exercise_settings
-from server import submission_store as store
 from server.app import create_app
-from server.database import SQLITE_FILE, migrate
-from server.exercise_settings import ExerciseSettings, SubmissionRefused
+from server.classroom import classes, exercise_settings
+from server.classroom.exercise_settings import ExerciseSettings, SubmissionRefused
+from server.classroom.sessions import (
+    INSTRUCTOR_COOKIE,
+    INSTRUCTOR_SALT,
+    STUDENT_COOKIE,
+    STUDENT_SALT,
+    instructor_version,
+    signing_key,
+)
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, STUDENT_COOKIE, STUDENT_SALT, instructor_version, signing_key
-from server.storage import DATA_VARIABLE
-from server.tables import students
+from server.records import submission_store as store
+from server.records.database import SQLITE_FILE, migrate
+from server.records.storage import DATA_VARIABLE
+from server.records.tables import students
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)
 
 EXERCISE = "transparency-alpha"

@@ -1,4 +1,4 @@
-"""The one database (server/database.py) on its real engines: SQLite always, and a
+"""The one database (server/records/database.py) on its real engines: SQLite always, and a
 real PostgreSQL (tests/postgres.py) where Debian's `postgresql` is installed."""
 
 from __future__ import annotations
@@ -11,9 +11,10 @@ from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
 from sqlalchemy.exc import IntegrityError
 
-from server import classes, tables
-from server.database import create_database_engine, database_url, migrate
-from server.i18n import load_catalog
+from server.classroom import classes
+from server.records import tables
+from server.records.database import create_database_engine, database_url, migrate
+from server.site.i18n import load_catalog
 from tests import postgres
 
 HEAD = "0005"
@@ -66,7 +67,7 @@ def test_migrating_builds_the_schema_once(engine):
 
 
 def test_the_migrations_build_the_schema_the_code_is_written_against(engine):
-    """server/tables.py against what the migrations made: no table, column, index or
+    """server/records/tables.py against what the migrations made: no table, column, index or
     constraint missing or different (the comparison Alembic's autogenerate makes)."""
     migrate(engine)
     with engine.connect() as connection:

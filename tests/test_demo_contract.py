@@ -9,7 +9,7 @@ from urllib.parse import parse_qs, urlparse
 import numpy as np
 import pytest
 
-from server.png import decode_png
+from server.site.png import decode_png
 from tests.expected_images import compare
 
 WEB = Path(__file__).resolve().parent.parent / "web"

@@ -13,7 +13,7 @@ import re
 import numpy as np
 import pytest
 
-from server.png import encode_png
+from server.site.png import encode_png
 
 RELOADS = 5
 SIZE = {"width": 96, "height": 64}

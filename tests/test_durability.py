@@ -24,10 +24,10 @@ import httpx2
 import sqlalchemy as sa
 from itsdangerous import URLSafeTimedSerializer
 
-from server import classes
+from server.classroom import classes
+from server.classroom.sessions import SESSION_KEY_VARIABLE, STUDENT_COOKIE, STUDENT_SALT
 from server.grading.queue import GradingQueue
-from server.sessions import SESSION_KEY_VARIABLE, STUDENT_COOKIE, STUDENT_SALT
-from server.tables import gradings, submissions
+from server.records.tables import gradings, submissions
 from tests.test_grading_queue import EXERCISE, SUBMIT, queue_in
 from tools.live_server import server_process
 
@@ -60,7 +60,7 @@ class Student:
     unanswered: list[str] = field(default_factory=list)  # sent as the server died: no 202
 
     def headers(self) -> dict[str, str]:
-        """Their session cookie and its CSRF token, as the site signs them (server/sessions.py)."""
+        """Their session cookie and its CSRF token, as the site signs them (server/classroom/sessions.py)."""
         token = f"csrf-{self.id}"
         cookie = URLSafeTimedSerializer(SESSION_KEY, salt=STUDENT_SALT).dumps(
             {"student": self.id, "class": self.class_id, "csrf": token, "version": 0})  # a new student's

@@ -12,13 +12,13 @@ from typing import Iterator
 import pytest
 from fastapi.testclient import TestClient
 
-from server import classes, exercise_settings
 from server.app import create_app
-from server.database import SQLITE_FILE, create_database_engine
-from server.exercise_settings import LATE_POLICIES, ExerciseSettings
+from server.classroom import classes, exercise_settings
+from server.classroom.exercise_settings import LATE_POLICIES, ExerciseSettings
 from server.grading.queue import QUEUE_VARIABLE
-from server.i18n import load_catalog
-from server.storage import DATA_VARIABLE
+from server.records.database import SQLITE_FILE, create_database_engine
+from server.records.storage import DATA_VARIABLE
+from server.site.i18n import load_catalog
 from tests.test_accessibility import assert_no_blocking, axe_violations
 from tests.test_class_submissions import Clock, as_student
 from tests.test_exercise_page import SIZE, wait_ready

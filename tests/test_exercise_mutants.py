@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import pytest
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from server.grading.check import grade_patiently
 from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
 from tests.mutants import mutants

@@ -10,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from tests.browser_page import assert_not_blank
 from tests.test_accessibility import assert_no_blocking, axe_violations
 from tools.live_server import server_process

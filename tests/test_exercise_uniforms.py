@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.exercises import declared_uniforms, load_exercises
+from server.exercises.exercise import declared_uniforms, load_exercises
 from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
-from server.static import WEB_DIR
+from server.site.paths import WEB_DIR
 from tests.oracle.projective_shadows import shadow_matrix
 from tests.oracle.rays import matrix
 from tests.test_exercise_mutants import STUDENT_UNIFORMS

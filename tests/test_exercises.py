@@ -13,7 +13,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.exercises import EXERCISES_DIR, ExerciseError, load_exercises
+from server.exercises.exercise import EXERCISES_DIR, ExerciseError, load_exercises
 
 ROOT = Path(__file__).resolve().parent.parent
 EXERCISE_IDS = sorted(path.name for path in EXERCISES_DIR.iterdir() if path.is_dir())

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import tests.expected_images as expected_images
-from server.png import read_png, write_png
+from server.site.png import read_png, write_png
 from tests.expected_images import WINDOW_CAP, check_expected, compare
 
 

@@ -1,4 +1,4 @@
-"""The lessons' figures (server/figures.py, server/templates/figures/): each stands beside
+"""The lessons' figures (server/references/figures.py, server/templates/figures/): each stands beside
 the paragraph it explains, with its text alternative and caption in both languages, and
 draws the numbers the lesson's code runs with. Those numbers are worked out here again
 from the manifests, the scene files and the modules, by the plainest route (closed forms
@@ -19,12 +19,13 @@ import pytest
 from fastapi.testclient import TestClient
 from markupsafe import Markup
 
-from server import figures
 from server.app import create_app
-from server.catalog import DEMOS_BY_SLUG
-from server.i18n import LANGUAGES, translate
-from server.pages import templates
-from server.static import WEB_DIR
+from server.lessons.catalog import DEMOS_BY_SLUG
+from server.references import figures
+from server.site import i18n
+from server.site.i18n import LANGUAGES, translate
+from server.site.pages import templates
+from server.site.paths import WEB_DIR
 
 SVG = "{http://www.w3.org/2000/svg}"
 # Each figure on its lesson's page, right after the paragraph it explains.
@@ -85,7 +86,7 @@ def lines_of(figure: ET.Element, css_class: str) -> list[tuple[float, float, flo
 
 
 def shown(value: float, digits: int, lang: str) -> str:
-    return figures.shown(value, digits, lang)
+    return i18n.shown(value, digits, lang)
 
 
 def light_setting() -> tuple[dict, dict]:
@@ -151,7 +152,7 @@ def test_every_figure_message_is_in_both_languages_and_every_figure_is_placed():
 
 
 def figures_messages() -> list[str]:
-    from server.i18n import load_catalog
+    from server.site.i18n import load_catalog
     return [key for key in load_catalog() if key.startswith("figure.")]
 
 

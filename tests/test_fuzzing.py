@@ -13,10 +13,10 @@ from hypothesis import HealthCheck, given, settings
 from itsdangerous import URLSafeTimedSerializer
 
 from server.app import create_app
-from server.database import SQLITE_FILE
+from server.classroom.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, instructor_version, signing_key
 from server.grading.queue import QUEUE_VARIABLE
-from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, instructor_version, signing_key
-from server.storage import DATA_VARIABLE
+from server.records.database import SQLITE_FILE
+from server.records.storage import DATA_VARIABLE
 
 EXAMPLES_PER_ROUTE = 30
 NEEDS_A_GRADER = "/api/exercises/{exercise_id}/reference/{index}.png"

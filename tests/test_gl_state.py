@@ -11,7 +11,7 @@ from urllib.parse import urlencode
 
 import pytest
 
-from server.catalog import DEMOS, DEMOS_BY_SLUG
+from server.lessons.catalog import DEMOS, DEMOS_BY_SLUG
 
 LESSONS = [demo.slug for demo in DEMOS if demo.built]
 SIZE = {"width": 96, "height": 64}

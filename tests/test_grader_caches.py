@@ -97,8 +97,8 @@ class SlowOrderedDict(OrderedDict):
 def test_hidden_references_from_8_grader_threads_are_each_their_own(monkeypatch):
     """The grader threads of one process share the hidden references' cache: drawn from
     8 threads at once, with more keys than it keeps, every image is its own key's."""
-    from server.exercises import load_exercises
-    from server.png import decode_png
+    from server.exercises.exercise import load_exercises
+    from server.site.png import decode_png
 
     monkeypatch.setattr(grade, "HIDDEN_REFERENCES", RecentImages(32))
     monkeypatch.setattr(grade.HIDDEN_REFERENCES, "_images", SlowOrderedDict())

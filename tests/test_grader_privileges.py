@@ -1,6 +1,6 @@
 """The grader's browser runs without root and cannot read the solutions: every process
-of a grader's Chromium (server/browser.py, launched unprivileged) has uids and gids other
-than 0, and that user cannot open a solution file (server/exercises.py makes them private)."""
+of a grader's Chromium (server/grading/browser.py, launched unprivileged) has uids and gids other
+than 0, and that user cannot open a solution file (server/exercises/exercise.py makes them private)."""
 
 from __future__ import annotations
 
@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from server.database import SQLITE_FILE, create_database_engine, migrate
-from server.exercises import EXERCISES_DIR, load_exercises
+from server.exercises.exercise import EXERCISES_DIR, load_exercises
 from server.grading.grade import grade
 from server.grading.queue import GradingQueue
 from server.grading.renderer import Renderer, _process_tree
-from server.static import WEB_DIR
+from server.records.database import SQLITE_FILE, create_database_engine, migrate
+from server.site.paths import WEB_DIR
 
 EXERCISES = load_exercises()
 EXERCISE = EXERCISES["transparency-alpha"]

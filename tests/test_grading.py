@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from server.grading import grade as grading
 from server.grading import renderer as renderer_module
 from server.grading.caches import RecentImages
@@ -27,7 +27,7 @@ from server.grading.grade import (
     solution_image,
 )
 from server.grading.renderer import TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, route_request
-from server.png import decode_png
+from server.site.png import decode_png
 from tests.hidden_records import current_record, spot_check
 
 EXERCISES = load_exercises()

@@ -4,7 +4,7 @@ and a SIGKILL that loses nothing and grades nothing twice.
 
 The end-to-end tests run `python -m server` as a subprocess with its own REALISMO_DATA: the
 server, its embedded Huey consumer and its graders' Chromium, exactly as deployed (and, after
-the SIGKILL, `python -m server.grader` beside it).
+the SIGKILL, `python -m server.grading.grader` beside it).
 """
 
 from __future__ import annotations
@@ -22,15 +22,15 @@ import sqlalchemy as sa
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.database import SQLITE_FILE, create_database_engine, migrate
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from server.grading import queue as grading_queue
 from server.grading.grade import MAX_SOURCE_BYTES, GradeResult, Overloaded
 from server.grading.queue import QUEUE_VARIABLE, GradingQueue
-from server.png import decode_png
-from server.storage import DATA_VARIABLE
-from server.submissions import CLIENT_COOKIE
-from server.tables import gradings, submissions
+from server.grading.routes import CLIENT_COOKIE
+from server.records.database import SQLITE_FILE, create_database_engine, migrate
+from server.records.storage import DATA_VARIABLE
+from server.records.tables import gradings, submissions
+from server.site.png import decode_png
 from tests.test_grading import ENDLESS
 from tools.live_server import grader_process, server_process
 
@@ -355,7 +355,7 @@ def test_a_sigkill_loses_no_acknowledged_submission_and_grades_none_twice(tmp_pa
     queue = queue_in(tmp_path)  # the same SQLite file, read from here
     never_started = [sid for sid in ids if queue.attempts(sid) == 0]
     assert len(never_started) >= 2, "the kill came too late: nothing was left in the queue"
-    # Back with its own grader and one more (`python -m server.grader`): two consumers, one queue.
+    # Back with its own grader and one more (`python -m server.grading.grader`): two consumers, one queue.
     with server_process(tmp_path, graders=1) as (url, _), grader_process(url, tmp_path, workers=1):
         done = wait_until_done(url, ids)
     attempts = sorted(queue.attempts(sid) for sid in ids)

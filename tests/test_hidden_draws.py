@@ -20,7 +20,7 @@ import json
 
 import pytest
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from server.grading.hidden_check import SEEDS, check_hidden, problems
 from server.grading.renderer import Renderer
 from tests.hidden_records import RECORDS, current_record, record_path
@@ -50,6 +50,7 @@ def test_the_hidden_draws_fail_every_wrong_answer_on_39_of_40_seeds(exercise_id,
     record = current_record(exercise)
     assert set(record["passes"]) == set(record["listed"]) == {
         "solution", "starter", *(path.stem for path in (*exercise.right, *exercise.wrong))}
+    assert record["spot"] in range(SEEDS)
     assert len(record["draws"]) == SEEDS and all(len(outcomes) == SEEDS for outcomes in record["passes"].values())
     assert problems(record) == [], f"what the hidden draws let through (of {SEEDS} seeds)"
     if exercise_id in SLIPPED_PAST:

@@ -19,10 +19,10 @@ from fastapi.testclient import TestClient
 from starlette.routing import Mount
 
 from server.app import create_app
-from server.catalog import DEMOS
-from server.exercises import load_exercises
-from server.http_policy import SECURITY_HEADERS
-from server.static import BUILD_DIR, WEB_DIR
+from server.exercises.exercise import load_exercises
+from server.lessons.catalog import DEMOS
+from server.site.http_policy import SECURITY_HEADERS
+from server.site.paths import BUILD_DIR, WEB_DIR
 
 LESSONS = [demo.slug for demo in DEMOS if demo.built]
 EXERCISES = list(load_exercises())

@@ -12,10 +12,10 @@ from datetime import datetime, timedelta, timezone
 import pytest
 from markupsafe import Markup
 
-from server.http_policy import CONTENT_SECURITY_POLICY
-from server.i18n import translate
-from server.pages import templates
-from server.static import IMPORT_MAP
+from server.site.http_policy import CONTENT_SECURITY_POLICY
+from server.site.i18n import translate
+from server.site.pages import templates
+from server.site.static import IMPORT_MAP
 from tests.browser_page import IGNORED_CONSOLE
 from tests.test_accessibility import assert_no_blocking, axe_violations
 
@@ -81,7 +81,7 @@ CHARTS_DRAWN = """() => window.Chart !== undefined
 
 
 def translator(lang: str):
-    """The pages' t() (server/pages.py: page_context), without a request."""
+    """The pages' t() (server/site/pages.py: page_context), without a request."""
     def t(key: str, **values) -> Markup:
         return Markup(translate(key, lang).format(**{name: Markup.escape(value) for name, value in values.items()}))
     return t

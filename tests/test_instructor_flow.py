@@ -9,7 +9,7 @@ import csv
 import io
 import re
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from tests.test_accessibility import VIEWPORTS, assert_no_blocking, axe_violations
 from tests.test_exercise_page import SIZE, type_source, wait_ready
 from tools.live_server import server_process

@@ -15,10 +15,10 @@ import pytest
 from fastapi.testclient import TestClient
 from itsdangerous import URLSafeTimedSerializer
 
-from server import classes, exercise_settings
-from server import submission_store as store
-from server.exercise_settings import ExerciseSettings
-from server.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, INSTRUCTOR_SESSION_SECONDS, signing_key
+from server.classroom import classes, exercise_settings
+from server.classroom.exercise_settings import ExerciseSettings
+from server.classroom.sessions import INSTRUCTOR_COOKIE, INSTRUCTOR_SALT, INSTRUCTOR_SESSION_SECONDS, signing_key
+from server.records import submission_store as store
 from tests.test_class_submissions import DEADLINE, EXERCISE, SECOND, a_class, as_instructor, as_student, site, submit  # noqa: F401
 
 CLASS_ROUTES = ["/instructor/classes/{c}", "/instructor/classes/{c}/grades.csv"]

@@ -11,9 +11,9 @@ import sqlalchemy as sa
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.classes import create_class, set_joining
-from server.sessions import STUDENT_COOKIE
-from server.tables import classes, students
+from server.classroom.classes import create_class, set_joining
+from server.classroom.sessions import STUDENT_COOKIE
+from server.records.tables import classes, students
 
 
 @pytest.fixture

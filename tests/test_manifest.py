@@ -8,8 +8,8 @@ import tomllib
 
 import pytest
 
-from server.catalog import COMMON_PARAMS, DEMOS, LESSONS_DIR, SECTIONS
-from server.manifest import LessonError, load_lesson
+from server.lessons.catalog import COMMON_PARAMS, DEMOS, LESSONS_DIR, SECTIONS
+from server.lessons.manifest import LessonError, load_lesson
 
 # What the core itself loads on every page (the depth and stencil views), not the lesson.
 CORE_SHADERS = {"shaders/fullscreen.vert", "shaders/depth-view.frag", "shaders/flat-colour.frag"}

@@ -29,7 +29,7 @@ import re
 
 import numpy as np
 
-from server.quizzes import load_quizzes
+from server.quizzes.quiz import load_quizzes
 from tests.oracle.mirrors import mirror_render, mirror_view, reflection_matrix
 from tests.oracle.phong import phong
 from tests.oracle.pipeline import Draw, crop, over, quantize, to_bytes

@@ -1,4 +1,4 @@
-"""The Moodle grades CSV (server/moodle.py) read back as Moodle reads it: the BOM dropped,
+"""The Moodle grades CSV (server/classroom/moodle.py) read back as Moodle reads it: the BOM dropped,
 the cells split by the chosen separator, and the same grades found on each exercise's scale."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import io
 
 import pytest
 
-from server.moodle import IDENTIFIERS, NO_GRADE, GradeColumn, StudentGrades, grades_csv
+from server.classroom.moodle import IDENTIFIERS, NO_GRADE, GradeColumn, StudentGrades, grades_csv
 
 COLUMNS = [
     GradeColumn("transparency-alpha", "Transparencia: el alpha", 10),

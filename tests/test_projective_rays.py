@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.exercises import load_exercises
+from server.exercises.exercise import load_exercises
 from server.grading.renderer import SOLUTION_TIMEOUT
 from tests.grading_cases import grading_cases
 from tests.oracle.pipeline import Draw, Scene, to_bytes

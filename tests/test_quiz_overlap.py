@@ -15,8 +15,8 @@ import unicodedata
 
 import pytest
 
-from server.i18n import LANGUAGES
-from server.quizzes import Item, load_quizzes
+from server.quizzes.quiz import Item, load_quizzes
+from server.site.i18n import LANGUAGES
 
 QUIZZES = load_quizzes()
 STEM = 6

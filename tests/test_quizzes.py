@@ -13,11 +13,11 @@ from datetime import datetime, timezone
 
 import pytest
 
-from server import quiz_answers
-from server.i18n import LANGUAGES
-from server.quizzes import QUIZZES_DIR, QuizError, load_quizzes
-from server.script_messages import script_keys
-from server.secrecy import normalized
+from server.exercises.secrecy import normalized
+from server.quizzes.quiz import QUIZZES_DIR, QuizError, load_quizzes
+from server.records import quiz_answers
+from server.site.i18n import LANGUAGES
+from server.site.script_messages import script_keys
 from tests.test_class_submissions import a_class, as_instructor, as_student, one_student, site  # noqa: F401
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)
 

@@ -13,8 +13,8 @@ from urllib.parse import urlencode
 
 import httpx2
 
-from server.exercises import load_exercises
-from server.ray_scene import DEFAULT_CAMERA, orbit_camera
+from server.exercises.exercise import load_exercises
+from server.references.ray_scene import DEFAULT_CAMERA, orbit_camera
 from tools.live_server import server_process
 
 # The worker imports numpy before its first job: allow for a slow, busy machine.

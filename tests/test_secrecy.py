@@ -1,6 +1,6 @@
 """An open exercise's answer is nowhere the site serves: a crawl of every page (both
 languages), every file under /static/, every link and script the pages name, and every
-API answer, against each open exercise's answer lines (server/secrecy.py). The crawl is
+API answer, against each open exercise's answer lines (server/exercises/secrecy.py). The crawl is
 shown to fail where a line does leak, so that a pass means something."""
 
 from __future__ import annotations
@@ -14,18 +14,17 @@ from urllib.parse import urljoin, urlsplit
 import pytest
 from fastapi.testclient import TestClient
 
-from server import secrecy
 from server.app import create_app
-from server.catalog import DEMOS
-from server.database import SQLITE_FILE
-from server.exercises import EXERCISES_DIR, load_exercises
+from server.exercises.exercise import EXERCISES_DIR, load_exercises, secrecy
 from server.grading.queue import QUEUE_VARIABLE
-from server.static import WEB_DIR
-from server.storage import DATA_VARIABLE
+from server.lessons.catalog import DEMOS
+from server.records.database import SQLITE_FILE
+from server.records.storage import DATA_VARIABLE
+from server.site.paths import WEB_DIR
 from tests import token_runs
 
 LINK = re.compile(r"""(?:href|src)=["']([^"'#]+)""")
-# The libraries under /vendor/ are npm's (server/secrecy.py); the images are not text.
+# The libraries under /vendor/ are npm's (server/exercises/secrecy.py); the images are not text.
 SKIPPED = ("/vendor/", "/api/exercises/", "/api/submissions/")
 BINARY = (".png", ".jpg", ".svg", ".woff", ".woff2", ".ico")
 

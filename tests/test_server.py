@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from server import pages
 from server.app import create_app
-from server.catalog import DEMOS
-from server.i18n import CATALOG_PATH, load_catalog
-from server.listings import region
+from server.lessons import routes as lesson_routes
+from server.lessons.catalog import DEMOS
+from server.lessons.listings import region
+from server.site.i18n import CATALOG_PATH, load_catalog
 
 ROOT = Path(__file__).resolve().parent.parent
 SLUGS = ["transparency", "projective-shadows", "shadow-mapping", "mirrors", "ssao"]
@@ -98,7 +98,7 @@ def test_lessons_not_built_yet_are_404_pages_that_say_so(client, monkeypatch):
     # Every lesson of the lecture is built now; a catalog entry marked unbuilt still
     # answers with a page that says so (the next lesson starts that way).
     for slug in SLUGS:
-        monkeypatch.setitem(pages.DEMOS_BY_SLUG, slug, dataclasses.replace(pages.DEMOS_BY_SLUG[slug], built=False))
+        monkeypatch.setitem(lesson_routes.DEMOS_BY_SLUG, slug, dataclasses.replace(lesson_routes.DEMOS_BY_SLUG[slug], built=False))
         response = client.get(f"/demos/{slug}")
         assert response.status_code == 404
         assert "todavía no está disponible" in response.text

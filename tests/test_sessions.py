@@ -12,10 +12,10 @@ from fastapi import Depends, Request
 from fastapi.testclient import TestClient
 from itsdangerous import URLSafeTimedSerializer
 
-from server import admin, sessions
+from server import admin
 from server.app import create_app
-from server.instructor_auth import require_instructor_api, require_instructor_csrf, require_instructor_page
-from server.sessions import (
+from server.classroom import sessions
+from server.classroom.sessions import (
     INSTRUCTOR_COOKIE,
     INSTRUCTOR_SALT,
     INSTRUCTOR_SESSION_SECONDS,
@@ -23,7 +23,8 @@ from server.sessions import (
     STUDENT_SALT,
     signing_key,
 )
-from server.tables import settings
+from server.classroom.sign_in_routes import require_instructor_api, require_instructor_csrf, require_instructor_page
+from server.records.tables import settings
 
 SECRET = "the-instructor-secret"
 

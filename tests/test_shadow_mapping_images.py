@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server.area_light import load_scene, visibility_image
+from server.references.area_light import load_scene, visibility_image
 from tests.expected_images import EXPECTED_DIR, check_expected, compare, read_png
 from tests.oracle.phong import phong
 from tests.oracle.pipeline import Scene, quantize, to_bytes
@@ -83,7 +83,7 @@ def test_matches_expected_image(demo_page, request, name):
 
 def settled_light(info) -> np.ndarray:
     """Pixels at least SOFT_MARGIN pixels from any penumbra of the square light (its
-    ray-traced visibility, server/area_light.py, is 0 or 1 around them), flattened."""
+    ray-traced visibility, server/references/area_light.py, is 0 or 1 around them), flattened."""
     camera, (width, height) = info["camera"], info["canvas"]
     truth = visibility_image(load_scene(), camera["view"], camera["projection"], width, height,
                              info["light"]["position"], info["softness"]["lightSize"])

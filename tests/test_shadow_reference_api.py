@@ -1,6 +1,6 @@
 """The route of the shadow-mapping lesson's ground truth, /api/shadow-mapping/reference:
 the same job queue, worker and cache as SSAO's (tests/test_ssao_reference_api.py), its
-own parameters (the lesson's ranges), and an image that is server/area_light.py's
+own parameters (the lesson's ranges), and an image that is server/references/area_light.py's
 visibility at the camera asked for."""
 
 from __future__ import annotations
@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-import server.reference_jobs as reference_jobs
-import server.storage as storage
-from server import area_light, ray_scene
+import server.records.storage as storage
+import server.references.jobs as reference_jobs
 from server.app import create_app
-from server.catalog import DEMOS_BY_SLUG
-from server.png import decode_png
+from server.lessons.catalog import DEMOS_BY_SLUG
+from server.references import area_light, ray_scene
+from server.site.png import decode_png
 from tests.test_ssao_reference_api import GOOD as SSAO_GOOD
 from tests.test_ssao_reference_api import HeldWorker, as_the_page_prints, assert_names, numbers, wait_until_done
 

@@ -1,10 +1,10 @@
 """The shadow-mapping lesson's soft shadows (softness = pcss | vsm) against their formulas
-and against the ray-traced area light (server/area_light.py).
+and against the ray-traced area light (server/references/area_light.py).
 
 The page's visibility is read from view=error while the server's reference is held back
 (the route below never answers "done"): until it arrives, that view shows the page's own
 visibility as grey, 0 where a face turns away from the light, as the reference does. The
-ground truth is computed here, in the test process, by server.area_light for the same
+ground truth is computed here, in the test process, by server.references.area_light for the same
 camera, light and canvas.
 
 - PCSS (Fernando 2005) must match the square light better than the lecture's PCF 3×3,
@@ -36,7 +36,7 @@ import json
 import numpy as np
 import pytest
 
-from server.area_light import load_scene, visibility_image
+from server.references.area_light import load_scene, visibility_image
 from tests.oracle.shadow_mapping import shadow_coordinates, shadow_map, shadow_view
 
 WIDTH, HEIGHT = 240, 180
@@ -289,7 +289,7 @@ def test_the_error_view_compares_with_the_servers_reference(demo_page):
     """The real thing, end to end: view=error asks the server for the reference (the
     status line shows the progress), then paints |page − reference| and reports the mean
     error and the correlation, which are those numpy computes from the page's visibility
-    and server.area_light's image at the reference's size. With light=directional it asks
+    and server.references.area_light's image at the reference's size. With light=directional it asks
     for nothing and says the reference is the spot light's."""
     demo_page.open("shadow-mapping", {"softness": "pcss", "view": "error"}, width=160, height=120)
     demo_page.page.wait_for_function("() => window.demo.info().reference.meanError !== undefined", timeout=120_000)

@@ -18,8 +18,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server import ambient_occlusion as reference
-from server.png import decode_png
+from server.references import ambient_occlusion as reference
+from server.site.png import decode_png
 from tests.oracle.pipeline import quantize
 from tests.oracle.rays import matrix
 from tests.oracle.ssao import ssao_blur, ssao_gbuffer, ssao_lit, ssao_occlusion, ssao_views, to_gl_rows

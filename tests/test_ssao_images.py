@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from server import ambient_occlusion as reference
+from server.references import ambient_occlusion as reference
 from tests.expected_images import EXPECTED_DIR, assert_each_mistake_rejected, check_expected, read_png
 from tests.oracle.pipeline import quantize
 from tests.oracle.ssao import ssao_lit, ssao_views, to_gl_rows

@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-import server.reference_jobs as reference_jobs
-import server.storage as storage
-from server.ambient_occlusion import RAYS, load_scene, primary_hits
+import server.records.storage as storage
+import server.references.jobs as reference_jobs
 from server.app import create_app
-from server.png import decode_png
-from server.ray_scene import DEFAULT_CAMERA, orbit_camera
-from server.reference_kinds import OcclusionRequest
+from server.references.ambient_occlusion import RAYS, load_scene, primary_hits
+from server.references.kinds import OcclusionRequest
+from server.references.ray_scene import DEFAULT_CAMERA, orbit_camera
+from server.site.png import decode_png
 
 WIDTH, HEIGHT = 64, 48
 # The spawned worker imports numpy first: allow for a slow, busy machine.

@@ -10,7 +10,8 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.static import WEB_DIR, RevalidatedStaticFiles, is_public
+from server.site.paths import WEB_DIR
+from server.site.static import RevalidatedStaticFiles, is_public
 
 # What the pages load (their folders) and what only the server reads.
 PAGE_FOLDERS = ("js", "shaders", "css", "img", "scenes")
@@ -23,7 +24,7 @@ def meant_public(relative: Path) -> bool:
     if spelled.startswith(SERVER_ONLY) or relative.suffix == ".toml":  # a lesson's manifest is the server's
         return False
     assert relative.parts[0] in PAGE_FOLDERS, (
-        f"web/{spelled} is in a folder no page loads from: put it on server/static.py's PUBLIC_FILES "
+        f"web/{spelled} is in a folder no page loads from: put it on server/site/static.py's PUBLIC_FILES "
         "if a page needs it, else here in SERVER_ONLY")
     return True
 

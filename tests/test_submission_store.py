@@ -1,4 +1,4 @@
-"""The submissions and gradings in the database (server/submission_store.py), on SQLite and
+"""The submissions and gradings in the database (server/records/submission_store.py), on SQLite and
 PostgreSQL; and the migration that imports what a data directory kept as files before it."""
 
 from __future__ import annotations
@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 from fastapi.testclient import TestClient
 
-from server import submission_store as store
 from server.app import create_app
-from server.database import SQLITE_FILE, create_database_engine, migrate
 from server.grading.queue import QUEUE_VARIABLE
-from server.png import encode_png
-from server.storage import DATA_VARIABLE
+from server.records import submission_store as store
+from server.records.database import SQLITE_FILE, create_database_engine, migrate
+from server.records.storage import DATA_VARIABLE
+from server.site.png import encode_png
 from tests.test_database import engine, postgres_url  # noqa: F401 (fixtures: both engines)
 
 T0 = datetime(2026, 12, 1, 9, 0, tzinfo=timezone.utc)

@@ -12,12 +12,12 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.catalog import DEMOS
-from server.exercises import load_exercises
-from server.i18n import LANGUAGES
-from server.listings import shader_constant
-from server.quizzes import load_quizzes
-from server.static import WEB_DIR
+from server.exercises.exercise import load_exercises
+from server.lessons.catalog import DEMOS
+from server.lessons.listings import shader_constant
+from server.quizzes.quiz import load_quizzes
+from server.site.i18n import LANGUAGES
+from server.site.paths import WEB_DIR
 
 # Every page with a lesson's text, and its lesson: the lesson's page and its page beyond the lecture.
 TEXT_PAGES = {page: demo.slug for demo in DEMOS if demo.built for page in demo.pages}

@@ -14,9 +14,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from server.app import create_app
-from server.catalog import DEMOS
-from server.i18n import CATALOG_PATH, LANGUAGES
-from server.static import WEB_DIR
+from server.lessons.catalog import DEMOS
+from server.site.i18n import CATALOG_PATH, LANGUAGES
+from server.site.paths import WEB_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 CATALOG = CATALOG_PATH

@@ -15,7 +15,7 @@ import re
 
 import pytest
 
-from server.catalog import DEMOS
+from server.lessons.catalog import DEMOS
 from tests.test_accessibility import PHONE_WIDTH, VIEWPORTS, assert_no_blocking, axe_violations, viewport_pages  # noqa: F401 (a fixture)
 
 TIME_ELAPSED_EXT = 0x88BF

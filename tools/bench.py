@@ -30,8 +30,8 @@ matplotlib.use("Agg")  # no screen: draw straight to PNG
 import matplotlib.pyplot as plt  # noqa: E402
 from playwright.sync_api import sync_playwright  # noqa: E402
 
-from server.browser import launch  # noqa: E402
-from server.catalog import DEMOS, DEMOS_BY_SLUG  # noqa: E402
+from server.grading.browser import launch  # noqa: E402
+from server.lessons.catalog import DEMOS, DEMOS_BY_SLUG  # noqa: E402
 from server.local_site import live_server  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -142,9 +142,9 @@ def time_references(slugs: set[str]) -> list[dict]:
     """The ray-traced references of the lessons timed (SSAO's ambient occlusion, shadow
     mapping's area light) for their default views, each computed here in one process
     (numpy's element-wise work runs on one core): wall and CPU seconds."""
-    from server import ambient_occlusion as ao
-    from server import area_light
-    from server.ray_scene import DEFAULT_CAMERA, orbit_camera
+    from server.references import ambient_occlusion as ao
+    from server.references import area_light
+    from server.references.ray_scene import DEFAULT_CAMERA, orbit_camera
 
     jobs = {
         "ssao": (ao.DEFAULT_SIZE, f"{ao.RAYS} rays each, radius {ao.DEFAULT_RADIUS}",

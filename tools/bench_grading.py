@@ -31,8 +31,8 @@ from pathlib import Path
 
 import httpx2
 
-from server.exercises import Exercise, load_exercises
-from server.submissions import CLIENT_COOKIE
+from server.exercises.exercise import Exercise, load_exercises
+from server.grading.routes import CLIENT_COOKIE
 from tools.live_server import server_process
 
 LATENCY_EXERCISE = "transparency-alpha"  # three configurations at 256×192

@@ -1,5 +1,5 @@
 """`python -m server` in a process of its own, with its graders, exactly as deployed; and
-`python -m server.grader` beside it. (The site in a thread of this process: server/local_site.py.)"""
+`python -m server.grading.grader` beside it. (The site in a thread of this process: server/local_site.py.)"""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from typing import Iterator
 
 from server.grading.queue import QUEUE_VARIABLE
 from server.local_site import free_port
-from server.storage import DATA_VARIABLE
+from server.records.storage import DATA_VARIABLE
 
 
 @contextmanager
@@ -68,9 +68,9 @@ def server_process(data: Path, graders: int, start_seconds: float = 30,
 
 @contextmanager
 def grader_process(site_url: str, data: Path, workers: int) -> Iterator[subprocess.Popen]:
-    """`python -m server.grader`: extra graders for the server at `site_url`; its log in `data`."""
+    """`python -m server.grading.grader`: extra graders for the server at `site_url`; its log in `data`."""
     arguments = ["--site", site_url, "--workers", str(workers)]
-    with _spawned("server.grader", arguments, data, data / f"grader-{uuid.uuid4().hex[:8]}.log") as process:
+    with _spawned("server.grading.grader", arguments, data, data / f"grader-{uuid.uuid4().hex[:8]}.log") as process:
         yield process
 
 

@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 from playwright.sync_api import sync_playwright
 
-from server.browser import launch
-from server.catalog import DEMOS, DEMOS_BY_SLUG
+from server.grading.browser import launch
+from server.lessons.catalog import DEMOS, DEMOS_BY_SLUG
 from server.local_site import live_server
-from server.png import write_png
+from server.site.png import write_png
 
 THUMBS = Path(__file__).resolve().parent.parent / "web" / "img" / "thumbs"
 

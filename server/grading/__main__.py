@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from server.exercises import ExerciseError, load_exercises
+from server.exercises.exercise import ExerciseError, load_exercises
 from server.grading.check import check
 from server.grading.hidden_check import check_hidden, print_check
 from server.grading.renderer import Renderer

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from server.exercises import Exercise, verdict
+from server.exercises.exercise import Exercise, verdict
 from server.grading.grade import GradeResult, Overloaded, grade
 from server.grading.renderer import Renderer
 

@@ -48,13 +48,13 @@ COMPARING_PROCESSES = 2
 import flip_evaluator  # noqa: E402  (after OMP_NUM_THREADS, which OpenMP reads when it loads)
 import numpy as np
 
-from server.exercises import Exercise
+from server.exercises.exercise import Exercise
 from server.grading.caches import RecentImages, locked_cache
 from server.grading.renderer import SOLUTION_TIMEOUT, TIME_LIMIT_FACTOR, TIME_LIMIT_FLOOR, Render, Renderer, site_digest
-from server.i18n import both_languages
-from server.png import decode_png, encode_png
-from server.storage import data_dir, write_atomically
-from server.workers import start_workers
+from server.records.storage import data_dir, write_atomically
+from server.site.i18n import both_languages
+from server.site.png import decode_png, encode_png
+from server.site.workers import start_workers
 
 F_EQUAL = 0.0015
 F_WRONG = 0.008

@@ -25,23 +25,27 @@ import hashlib
 import inspect
 import json
 from dataclasses import dataclass
-from pathlib import Path
 
-from server.exercises import Exercise
-from server.grading.check import answers, is_right
+from server.exercises import exercise as exercise_module
+from server.exercises.exercise import Exercise
 from server.grading import grade
+from server.grading.check import answers, is_right
 from server.grading.grade import comparer, hidden_draws, listed_images, listed_reference, scored
 from server.grading.renderer import Renderer
-from server.static import ROOT
 
 SEEDS = 40
 ALLOWED_PASSES = 1  # of SEEDS: each wrong answer fails on 39 of 40 at least
-# What decides the draws and their verdicts besides the exercise's folder: how exercises are
-# read and drawn, this check, and grade.py's redraw rule and scoring with their constants
-# (not the order in which grade() works through a submission, which the check does not run).
-GRADING_FILES = (ROOT / "server" / "exercises.py", Path(__file__))
-GRADING_FUNCTIONS = (grade.hidden_draws, grade.mean_flip, grade.compare, grade.config_score, grade.scored)
 GRADING_CONSTANTS = {"F_EQUAL": grade.F_EQUAL, "F_WRONG": grade.F_WRONG, "MAX_REDRAWS": grade.MAX_REDRAWS}
+
+
+def deciding_code() -> tuple:
+    """What decides the draws and their verdicts besides the exercise's folder: how an
+    exercise's configurations and ranges are read and drawn from, which answers are right,
+    this check, and grade.py's redraw rule and scoring (not the order in which grade() works
+    through a submission, which the check does not run, nor where any of it is imported from)."""
+    return (exercise_module.Hidden, exercise_module.Exercise.hidden_draw, exercise_module._configs, exercise_module._hidden, exercise_module._ranges,
+            exercise_module._size, answers, is_right, seed, check_hidden, _passed, problems,
+            grade.hidden_draws, grade.mean_flip, grade.compare, grade.config_score, grade.scored)
 
 
 @dataclass
@@ -53,7 +57,8 @@ class HiddenCheck:
     listed: dict[str, bool]  # answer → whether it passes the listed configurations
 
     def as_record(self) -> dict:
-        return {"key": self.key, "draws": self.draws, "listed": self.listed,
+        # `spot`: the seed tests/test_grading.py grades again at every run, another for each recording.
+        return {"key": self.key, "spot": int(self.key, 16) % SEEDS, "draws": self.draws, "listed": self.listed,
                 "passes": {name: "".join("1" if passed else "0" for passed in outcomes)
                            for name, outcomes in self.passes.items()}}
 
@@ -79,12 +84,12 @@ def seed(index: int) -> str:
 
 def hidden_check_key(exercise: Exercise, seeds: int = SEEDS) -> str:
     """A hash of what the recorded outcomes are about: the exercise's folder (its ranges,
-    answers and solution), the grading code that decides them and the number of seeds."""
+    answers and solution), the code that decides them and the number of seeds."""
     digest = hashlib.sha256()
-    for path in [*sorted(exercise.folder.iterdir()), *GRADING_FILES]:
+    for path in sorted(exercise.folder.iterdir()):
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-    for function in GRADING_FUNCTIONS:
-        digest.update(inspect.getsource(function).encode() + b"\0")
+    for code in deciding_code():
+        digest.update(inspect.getsource(code).encode() + b"\0")
     digest.update(json.dumps({**GRADING_CONSTANTS, "seeds": seeds}, sort_keys=True).encode())
     return digest.hexdigest()[:32]
 

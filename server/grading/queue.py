@@ -2,7 +2,7 @@
 
 Where things live (`$REALISMO_DATA`, default `<repo>/data/`):
 
-    realismo.sqlite3 (or REALISMO_DATABASE)  the submissions and their gradings (server/submission_store.py):
+    realismo.sqlite3 (or REALISMO_DATABASE)  the submissions and their gradings (server/records/submission_store.py):
                                 a submission's row is committed before the server answers 202
     results/<grading id>/<kind>-<i>.png       the student's image, the reference and the FLIP heat map
     grading.sqlite3             the Huey queue (SqliteHuey), unless REALISMO_QUEUE names a Redis
@@ -67,16 +67,15 @@ from huey.constants import EmptyData
 from huey.consumer import Consumer
 from sqlalchemy import Connection, Engine
 
-from server import submission_store as store
-from server.exercise_settings import Admission
-from server.exercises import Exercise
+from server.exercises.exercise import Exercise
 from server.grading.grade import GradeResult, Overloaded, grade, listed_reference
 from server.grading.renderer import Render, Renderer
-from server.storage import data_dir, write_atomically
+from server.records import submission_store as store
+from server.records.storage import data_dir, write_atomically
+from server.records.submission_store import IMAGE_KINDS, Admission, image_urls
 
 QUEUE_VARIABLE = "REALISMO_QUEUE"
 QUEUE_NAME = "realismo-grading"
-IMAGE_KINDS = ("image", "reference", "heatmap")
 LEASE_SECONDS = 30.0  # far longer than one render, timeout and browser restart included
 SWEEP_SECONDS = 10.0
 MAX_ATTEMPTS = 3
@@ -179,7 +178,7 @@ class GradingQueue:
         self.anonymous_share = anonymous_share
         self.data = data or data_dir()
         # Other students' sources and the solution's images: nobody's business but the server's
-        # (the grader's browser runs as another user, server/browser.py).
+        # (the grader's browser runs as another user, server/grading/browser.py).
         self.data.mkdir(parents=True, exist_ok=True)
         self.data.chmod(0o700)
         self.huey = create_huey(self.data, url if url is not None else os.environ.get(QUEUE_VARIABLE))
@@ -208,7 +207,7 @@ class GradingQueue:
         """Committed to the database, then enqueued: once this returns, the submission cannot be
         lost. `client` is "client:<cookie id>", "student:<id>" or "address:<ip>", `address` the
         sender's; raises QueueFull past the limits, and what `admit` raises (a class's rules:
-        server/exercise_settings.py)."""
+        server/classroom/exercise_settings.py)."""
         anonymous = None if student_id is not None else address
         with self._open_lock:  # counted at once: two requests of one client cannot both pass
             self._refuse_past_limits(client, anonymous)
@@ -537,12 +536,6 @@ class GradingQueue:
 
 def _grading_id(submission_id: str, regrade_id: int | None) -> str:
     return submission_id if regrade_id is None else store.regrading_id(submission_id, regrade_id)
-
-
-def image_urls(submission_id: str, grading: store.Grading) -> list[dict[str, str]]:
-    """Where the page finds the images of the submission's newest grading (none once pruned)."""
-    return [{kind: f"/api/submissions/{submission_id}/{kind}/{index}.png" for kind in IMAGE_KINDS}
-            for index in range(grading.images)]
 
 
 def _failure(log: str) -> dict:

@@ -43,10 +43,10 @@ import numpy as np
 from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import Page, Playwright, Route, sync_playwright
 
-from server.browser import launch
-from server.exercises import Exercise
+from server.exercises.exercise import Exercise
+from server.grading.browser import launch
 from server.grading.caches import locked_cache
-from server.static import ROOT, WEB_DIR
+from server.site.paths import ROOT, WEB_DIR
 
 # The student's time (see the module's docstring): a floor for solutions that draw in a
 # tenth of a second, and a factor for those that take longer.
@@ -210,7 +210,7 @@ class _Watchdog:
 
 
 class Renderer:
-    """One warm headless Chromium (Playwright sync API, server.browser.launch) for one worker
+    """One warm headless Chromium (Playwright sync API, server.grading.browser.launch) for one worker
     thread, with one page per lesson; thread-confined (create it in the thread that uses it)."""
 
     def __init__(self, site_url: str, playwright: Playwright | None = None):

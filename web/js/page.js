@@ -22,7 +22,7 @@ document.querySelectorAll("code.listing").forEach((element) => hljs.highlightEle
 const renderTex = (element, tex) => katex.render(tex, element, { displayMode: true, throwOnError: false });
 document.querySelectorAll("[data-tex]").forEach((element) => renderTex(element, element.dataset.tex));
 
-// The module its manifest names (web/js/lessons/<slug>.toml, read by server/catalog.py).
+// The module its manifest names (web/js/lessons/<slug>.toml, read by server/lessons/catalog.py).
 let lesson;
 try {
   lesson = await import(pageData.module);

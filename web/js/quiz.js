@@ -1,5 +1,5 @@
 // A lesson's quiz: each answer is posted and checked on the server, which only then says
-// whether it was right and why (server/quiz_pages.py). Without this script the forms post
+// whether it was right and why (server/quizzes/routes.py). Without this script the forms post
 // themselves and the page comes back with the verdict.
 const { lesson, csrf } = JSON.parse(document.getElementById("quiz-data").textContent);
 const lang = document.documentElement.lang;

@@ -1,5 +1,5 @@
 // Parameters: the URL query is the state. The schema comes from the server
-// (server/catalog.py), so the page and /api/demos can never disagree.
+// (server/lessons/catalog.py), so the page and /api/demos can never disagree.
 
 // Query names that belong to the page, not to the demo.
 const PAGE_PARAMS = new Set(["lang"]);

@@ -1,5 +1,5 @@
 // A lesson's ray-traced reference, its ground truth for the view shown: the server
-// computes it for the view's camera (server/reference_api.py: SSAO's occlusion,
+// computes it for the view's camera (server/references/routes.py: SSAO's occlusion,
 // shadow mapping's area-light visibility) and caches it; the page asks until it is
 // there, showing the progress, then uploads it into a texture its shaders read.
 import { poll } from "./poll.js";

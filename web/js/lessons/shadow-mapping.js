@@ -4,7 +4,7 @@
 // nearest thing the light sees. Every problem of the lecture is a parameter. Beyond
 // the lecture, softness = pcss | vsm give the shadow of a square light of side
 // lightSize, and view = ground-truth | error compare the visibility with the one the
-// server ray-traces for that light (server/area_light.py) from the same scene file,
+// server ray-traces for that light (server/references/area_light.py) from the same scene file,
 // web/scenes/shadow-mapping.json.
 import { mat3, mat4, vec3 } from "gl-matrix";
 import { DemoError } from "../core/errors.js";

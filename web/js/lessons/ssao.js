@@ -17,7 +17,7 @@ import { createReference, deleteReference, referenceInfo, referenceStatus, refer
 import { compareWithReference, statisticsStatus } from "./ssao-statistics.js";
 
 export const SCENE_URL = "/static/scenes/ssao.json";
-const REFERENCE_ROUTE = "/api/ssao/reference"; // server/reference_api.py
+const REFERENCE_ROUTE = "/api/ssao/reference"; // server/references/routes.py
 const REFERENCE_MESSAGES = { failed: "ssao.status.failed", busy: "ssao.status.busy", computing: "ssao.status.computing", done: "ssao.status.done" };
 
 const KERNEL_SEED = 1221;

@@ -1,0 +1,1 @@
+"""The lessons: their manifests read and checked, gathered in the catalog, their listings and pages."""
