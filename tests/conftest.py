@@ -24,10 +24,34 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     )
 
 
+# The kinds of test a developer may leave out (`-m "not slow"`, what `scripts/test.sh --fast`
+# runs): each test is marked by the fixtures it uses, and `slow` by hand, at its module or test.
+MARKERS = {
+    "browser": "draws in headless Chromium (a lesson's page, or the grader's renderer)",
+    "grader": "grades answers through the real grader (its renderer and FLIP)",
+    "postgres": "runs against a PostgreSQL of its own (tests/postgres.py)",
+    "slow": "takes minutes: every known answer or mutant of every exercise graded; left out by --fast",
+    "dirty_page": "the test changes the page itself (request routes, init scripts): replace it after",
+}
+BROWSER_FIXTURES = {"playwright", "browser", "browser_context", "worker_page", "demo_page", "renderer"}
+GRADER_FIXTURES = {"renderer"}
+
+
 def pytest_configure(config: pytest.Config) -> None:
-    config.addinivalue_line(
-        "markers", "dirty_page: the test changes the page itself (request routes, init scripts): replace it after"
-    )
+    for name, meaning in MARKERS.items():
+        config.addinivalue_line("markers", f"{name}: {meaning}")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    for item in items:
+        used = set(getattr(item, "fixturenames", ()))
+        if used & BROWSER_FIXTURES:
+            item.add_marker("browser")
+        if used & GRADER_FIXTURES:
+            item.add_marker("grader")
+        callspec = getattr(item, "callspec", None)
+        if "postgres_url" in used or (callspec is not None and "postgresql" in callspec.params.values()):
+            item.add_marker("postgres")
 
 
 @pytest.hookimpl(wrapper=True)

@@ -22,7 +22,6 @@ only as a salted scrypt hash.
 from __future__ import annotations
 
 import hmac
-import os
 import secrets
 import weakref
 from dataclasses import dataclass
@@ -36,6 +35,7 @@ from sqlalchemy.exc import IntegrityError
 
 from server.classroom.classes import hash_pin, pin_matches
 from server.records.tables import settings, students
+from server.site.settings import load_settings
 
 if TYPE_CHECKING:
     from server.site.settings import Settings
@@ -74,8 +74,9 @@ class SignedInStudent:
 
 
 def signing_key(engine: Engine) -> bytes:
-    if os.environ.get(SESSION_KEY_VARIABLE):
-        return os.environ[SESSION_KEY_VARIABLE].encode()
+    key = load_settings().session_key
+    if key is not None:
+        return key.get_secret_value().encode()
     if engine not in _keys:
         _keys[engine] = _setting_once(engine, SESSION_KEY_SETTING, secrets.token_urlsafe(32)).encode()
     return _keys[engine]

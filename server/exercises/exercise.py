@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import os
 import random
 import re
 import tomllib
@@ -30,6 +29,7 @@ from server.exercises import secrecy
 from server.lessons.catalog import DEMOS_BY_SLUG, Param
 from server.site.i18n import LANGUAGES
 from server.site.paths import WEB_DIR
+from server.site.settings import load_settings
 
 EXERCISES_DIR = WEB_DIR / "exercises"
 METADATA = "exercise.toml"
@@ -358,7 +358,7 @@ def load_exercise(folder: Path) -> Exercise:
 def load_exercises(directory: Path | None = None) -> dict[str, Exercise]:
     """Every exercise, by id, in folder order; raises ExerciseError on the first bad one.
     REALISMO_EXERCISES names another folder (to try out exercises before adding them)."""
-    directory = directory or Path(os.environ.get("REALISMO_EXERCISES", EXERCISES_DIR))
+    directory = directory or load_settings().exercises or EXERCISES_DIR
     if not directory.is_dir():
         return {}
     folders = sorted(path for path in directory.iterdir() if path.is_dir() and not path.name.startswith("."))

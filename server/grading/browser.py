@@ -58,9 +58,9 @@ def launch(playwright, extra_args: tuple[str, ...] = (), unprivileged: bool = Fa
             raise RuntimeError(f"no user {BROWSER_USER!r} to run the grader's Chromium as") from None
         env = {
             **os.environ,
-            "REALISMO_BROWSER_UID": str(account.pw_uid),
-            "REALISMO_BROWSER_GID": str(account.pw_gid),
-            "REALISMO_CHROMIUM": chromium_path(),
+            "GRADER_BROWSER_UID": str(account.pw_uid),
+            "GRADER_BROWSER_GID": str(account.pw_gid),
+            "GRADER_BROWSER_EXECUTABLE": chromium_path(),
         }
         return playwright.chromium.launch(
             executable_path=str(LAUNCHER), args=args, env=env, chromium_sandbox=True, headless=True

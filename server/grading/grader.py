@@ -14,6 +14,7 @@ import logging
 
 from server.exercises.exercise import ExerciseError, load_exercises
 from server.grading.queue import GradingQueue
+from server.site.settings import SettingsError, load_settings
 
 
 def main() -> None:
@@ -24,8 +25,9 @@ def main() -> None:
     if args.workers < 1:
         parser.error("--workers must be 1 or more")
     try:
+        load_settings()  # every REALISMO_* variable checked before any work is taken
         exercises = load_exercises()
-    except ExerciseError as error:
+    except (ExerciseError, SettingsError) as error:
         raise SystemExit(f"Realismo visual grader will not start: {error}") from None
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
     queue = GradingQueue(exercises)

@@ -73,6 +73,7 @@ from server.grading.renderer import Render, Renderer
 from server.records import submission_store as store
 from server.records.storage import data_dir, write_atomically
 from server.records.submission_store import IMAGE_KINDS, Admission, image_urls
+from server.site.settings import load_settings
 
 QUEUE_VARIABLE = "REALISMO_QUEUE"
 QUEUE_NAME = "realismo-grading"
@@ -81,7 +82,6 @@ SWEEP_SECONDS = 10.0
 MAX_ATTEMPTS = 3
 MAX_DEFERRALS = 10  # a machine busy for this long is the server's problem: an «error», said as such
 BACKOFF_SECONDS = (2.0, 60.0)  # the first deferral's delay, doubled each time up to the second
-LIMITS = {"REALISMO_MAX_PENDING": 3, "REALISMO_MAX_PENDING_ADDRESS": 30, "REALISMO_MAX_QUEUE": 500}
 RETRY_AFTER_SECONDS = {"client": 5, "address": 10, "anonymous": 30, "queue": 30}
 REFERENCE_PRIORITY = 10  # a page waiting for a reference image goes before the gradings
 REGRADE_PRIORITY = -10  # an instructor's re-grading waits for every student's submission
@@ -99,12 +99,6 @@ def create_huey(data: Path, url: str | None) -> Huey:
         return PriorityRedisHuey(QUEUE_NAME, url=url)
     data.mkdir(parents=True, exist_ok=True)
     return SqliteHuey(QUEUE_NAME, filename=str(data / "grading.sqlite3"), strict_fifo=True)
-
-
-def limit(name: str) -> int:
-    """One of LIMITS, read at each use so that a test (or an instructor's restart) can set it."""
-    value = os.environ.get(name, "")
-    return int(value) if value.isdigit() else LIMITS[name]
 
 
 @dataclass(frozen=True)
@@ -181,7 +175,7 @@ class GradingQueue:
         # (the grader's browser runs as another user, server/grading/browser.py).
         self.data.mkdir(parents=True, exist_ok=True)
         self.data.chmod(0o700)
-        self.huey = create_huey(self.data, url if url is not None else os.environ.get(QUEUE_VARIABLE))
+        self.huey = create_huey(self.data, url if url is not None else load_settings().queue)
         self.storage = self.huey.storage
         self.site_url: str | None = None
         self._local = threading.local()
@@ -233,7 +227,8 @@ class GradingQueue:
         """Under the lock; `anonymous` is an anonymous submission's address. The submissions a
         cap counts are collected first, so that a visitor who does not poll gets their slots
         back as soon as the grades exist."""
-        whole = limit("REALISMO_MAX_QUEUE")
+        settings = load_settings()  # the caps as the environment says now
+        whole = settings.max_queue
         if len(self._open) >= whole:
             raise QueueFull("queue", len(self._open))
         if anonymous is not None:
@@ -241,11 +236,11 @@ class GradingQueue:
             if anonymous_open >= self.anonymous_share * whole:
                 raise QueueFull("anonymous", anonymous_open)
             from_address = self._pending(lambda pending: pending.address == anonymous)
-            if from_address >= limit("REALISMO_MAX_PENDING_ADDRESS"):
+            if from_address >= settings.max_pending_address:
                 raise QueueFull("address", from_address)
         if not client.startswith("address:"):  # a cookie's or a student's own cap
             mine = self._pending(lambda pending: pending.client == client)
-            if mine >= limit("REALISMO_MAX_PENDING"):
+            if mine >= settings.max_pending:
                 raise QueueFull("client", mine)
 
     def _pending(self, counted: Callable[[Open], bool]) -> int:

@@ -11,7 +11,6 @@ PostgreSQL instead, so that several server processes on several machines share i
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from alembic import command
@@ -19,6 +18,7 @@ from alembic.config import Config
 from sqlalchemy import Engine, create_engine, event, make_url, text
 
 from server.records.storage import data_dir
+from server.site.settings import load_settings
 
 DATABASE_VARIABLE = "REALISMO_DATABASE"
 SQLITE_FILE = "realismo.sqlite3"
@@ -33,7 +33,7 @@ def storable(text: str) -> bool:
 
 
 def database_url() -> str:
-    return os.environ.get(DATABASE_VARIABLE) or f"sqlite:///{data_dir() / SQLITE_FILE}"
+    return load_settings().database or f"sqlite:///{data_dir() / SQLITE_FILE}"
 
 
 def create_database_engine(url: str | None = None) -> Engine:

@@ -18,9 +18,10 @@ from pathlib import Path, PurePath
 import sqlalchemy as sa
 from sqlalchemy import Engine
 
-from server.records.database import DATABASE_VARIABLE, SQLITE_FILE, create_database_engine, migrate
+from server.records.database import SQLITE_FILE, create_database_engine, migrate
 from server.records.tables import gradings, submissions
 from server.site.clock import utc
+from server.site.settings import load_settings
 
 SECONDS_PER_DAY = 86400.0
 DELETED_AT_ONCE = 500  # submissions per statement: a long IN list stays within both engines' limits
@@ -65,7 +66,7 @@ def human(size: int) -> str:
 def open_database(data: Path) -> Engine:
     """The site's database: REALISMO_DATABASE's, or the SQLite file in `data`, at the newest schema
     (a data directory from before the database has its files imported)."""
-    engine = create_database_engine(os.environ.get(DATABASE_VARIABLE) or f"sqlite:///{data / SQLITE_FILE}")
+    engine = create_database_engine(load_settings().database or f"sqlite:///{data / SQLITE_FILE}")
     migrate(engine, data)
     return engine
 

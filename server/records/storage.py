@@ -12,14 +12,14 @@ import os
 import uuid
 from pathlib import Path
 
-from server.site.paths import ROOT
+from server.site.settings import load_settings
 
 DATA_VARIABLE = "REALISMO_DATA"
 
 
 def data_dir() -> Path:
     """The server's data directory; read at every request, so that a test can point it at a temporary folder."""
-    return Path(os.environ.get(DATA_VARIABLE) or ROOT / "data")
+    return load_settings().data
 
 
 def write_atomically(path: Path, data: bytes) -> None:

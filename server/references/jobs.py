@@ -45,10 +45,10 @@ import numpy as np
 from server.records.storage import data_dir, write_atomically
 from server.references.ray_scene import Progress
 from server.site.png import encode_png
+from server.site.settings import load_settings
 from server.site.workers import start_workers
 
 CACHE_VARIABLE = "REALISMO_REFERENCE_CACHE_MB"
-DEFAULT_CACHE_MB = 200.0
 # A page polls while its reference waits; past this many distinct references waiting,
 # the last would wait minutes: better to say so and let the page ask again.
 MAX_PENDING = 8
@@ -61,15 +61,8 @@ def cache_dir() -> Path:
 
 
 def cache_limit() -> int:
-    """The cache's size limit in bytes; read at every job, like data_dir()."""
-    text = os.environ.get(CACHE_VARIABLE) or str(DEFAULT_CACHE_MB)
-    try:
-        megabytes = float(text)
-    except ValueError:
-        megabytes = -1.0
-    if not megabytes >= 0:  # also NaN
-        raise ValueError(f"{CACHE_VARIABLE} must be a number of megabytes, 0 or more, not {text!r}")
-    return int(megabytes * 1024 * 1024)
+    """The cache's size limit in bytes (REALISMO_REFERENCE_CACHE_MB); read at every job, like data_dir()."""
+    return int(load_settings().reference_cache_mb * 1024 * 1024)
 
 
 class Busy(Exception):
