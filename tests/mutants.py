@@ -151,7 +151,7 @@ def _glsl_literal(value) -> str | None:
 
 def mutants(exercise: Exercise, uniform_values: dict | None = None) -> list[Mutant]:
     """Every mutant of the exercise's solution, in source order; `uniform_values` (name →
-    value in the first configuration, from web/js/core/exerciseUniforms.js's studentUniformValues)
+    value in the first configuration, from the demo contract's shaderUniforms())
     adds the uniform replacements."""
     source = exercise.solution_source()
     offsets = [0]

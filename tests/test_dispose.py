@@ -172,18 +172,10 @@ def test_a_shader_that_fails_leaves_no_program_of_its_lesson_behind(demo_page):
     demo_page.open("shadow-mapping", {}, fresh=True, **SIZE)
     first = demo_page.snapshot()
     loaded = gl_objects(demo_page)
-    failures = demo_page.page.evaluate(
-        """async (times) => {
-            const { shaderOverrides } = await import("/static/js/core/program.js");
-            shaderOverrides.set("/static/shaders/shadow-lit.frag", "#version 300 es\\nvoid main() { syntax error }");
-            let failures = 0;
-            for (let i = 0; i < times; i++) await window.demo.reload().catch(() => failures++);
-            shaderOverrides.clear();
-            await window.demo.reload();
-            return failures;
-        }""",
-        RELOADS,
-    )
+    broken = {"url": "/static/shaders/shadow-lit.frag", "source": "#version 300 es\nvoid main() { syntax error }"}
+    failures = sum(demo_page.page.evaluate("(shader) => demo.useShader(shader).then(() => 0, () => 1)", broken)
+                   for _ in range(RELOADS))
+    demo_page.page.evaluate("() => demo.resetShaders()")
     assert failures == RELOADS
     assert gl_objects(demo_page)["live"] == loaded["live"]
     assert np.array_equal(demo_page.snapshot(), first)

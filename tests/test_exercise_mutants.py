@@ -52,17 +52,11 @@ EQUIVALENT: dict[tuple[str, str], str] = {
 # Almost every mutant must compile: one that does not tests nothing.
 MIN_COMPILING = 0.8
 
-STUDENT_UNIFORMS = """async () => {
-    const { studentUniformValues } = await import("/static/js/core/exerciseUniforms.js");
-    return studentUniformValues(window.demo.gl);
-}"""
-
-
 def first_configuration_uniforms(renderer: Renderer, exercise) -> dict:
     """What the solution's program holds after drawing the first configuration."""
     render = renderer.render(exercise, exercise.solution_source(), exercise.configs[0], SOLUTION_TIMEOUT)
     assert render.image is not None, render.log
-    return renderer.page(exercise).evaluate(STUDENT_UNIFORMS)
+    return renderer.page(exercise).evaluate("() => demo.shaderUniforms()")
 
 
 @pytest.mark.parametrize("exercise_id", EXERCISES)

@@ -18,7 +18,6 @@ from server.grading.renderer import SOLUTION_TIMEOUT, Renderer
 from server.site.paths import WEB_DIR
 from tests.oracle.projective_shadows import shadow_matrix
 from tests.oracle.rays import matrix
-from tests.test_exercise_mutants import STUDENT_UNIFORMS
 
 EXERCISES = load_exercises()
 
@@ -28,7 +27,7 @@ def uniforms_after(renderer: Renderer, exercise, source: str, config: dict) -> t
     render = renderer.render(exercise, source, config, SOLUTION_TIMEOUT)
     assert render.image is not None, render.log
     page = renderer.page(exercise)
-    return page.evaluate(STUDENT_UNIFORMS), page.evaluate("() => window.demo.info()")
+    return page.evaluate("() => demo.shaderUniforms()"), page.evaluate("() => window.demo.info()")
 
 
 def is_set(value) -> bool:

@@ -37,6 +37,7 @@ import numpy as np
 import pytest
 
 from server.references.area_light import load_scene, visibility_image
+from server.site.paths import WEB_DIR
 from tests.oracle.shadow_mapping import shadow_coordinates, shadow_map, shadow_view
 
 WIDTH, HEIGHT = 240, 180
@@ -120,18 +121,6 @@ def test_pcss_matches_the_area_light_better_than_pcf(visibility):
     assert errors["pcss"] < 0.75 * errors["pcf=3"], errors
 
 
-MUTATE = """async ([old, replacement]) => {
-    const { shaderOverrides } = await import("/static/js/core/program.js");
-    if (old === null) {
-        shaderOverrides.clear();
-        return window.demo.reload().then(() => true);
-    }
-    const source = await (await fetch("%s")).text();
-    if (!source.includes(old)) return false;
-    shaderOverrides.set("%s", source.replace(old, replacement));
-    return window.demo.reload().then(() => true);
-}""" % (SHADER, SHADER)
-
 # Wrong answers, each one line of shadow-soft.glsl changed, and the test that rejects it.
 INVERTED_RATIO = ("* lightSize / (directional ? lightDistance : blocker);", "* (directional ? lightDistance : blocker) / lightSize;")
 NO_BLEED_REDUCTION = ("return clamp((pMax - bleedReduction) / (1.0 - bleedReduction), 0.0, 1.0);", "return pMax;")
@@ -144,10 +133,13 @@ class Mutant:
         self.page, self.change = demo_page.page, change
 
     def __enter__(self):
-        assert self.page.evaluate(MUTATE, list(self.change)), f"shadow-soft.glsl has no «{self.change[0]}»"
+        old, replacement = self.change
+        source = (WEB_DIR / SHADER.removeprefix("/static/")).read_text(encoding="utf-8")
+        assert old in source, f"shadow-soft.glsl has no «{old}»"
+        self.page.evaluate("(shader) => demo.useShader(shader)", {"url": SHADER, "source": source.replace(old, replacement)})
 
     def __exit__(self, *exc):
-        self.page.evaluate(MUTATE, [None, None])
+        self.page.evaluate("() => demo.resetShaders()")
 
 
 @pytest.mark.dirty_page

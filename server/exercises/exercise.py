@@ -135,7 +135,7 @@ class Exercise:
         return self.solution.read_text(encoding="utf-8")
 
     def uniforms(self) -> dict[str, Any]:
-        """As web/js/core/exerciseUniforms.js's exerciseUniforms takes them."""
+        """As the demo contract's useShader({ uniforms }) takes them (web/js/exerciseBinding.js)."""
         return {"lesson": list(self.lesson_uniforms), "given": dict(self.given_uniforms)}
 
     def hidden_draw(self, seed: str, index: int = 0) -> tuple[dict[str, Any], tuple[int, int]]:

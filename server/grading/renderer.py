@@ -46,7 +46,7 @@ from playwright.sync_api import Page, Playwright, Route, sync_playwright
 from server.exercises.exercise import Exercise
 from server.grading.browser import launch
 from server.grading.caches import locked_cache
-from server.site.paths import ROOT, WEB_DIR
+from server.site.paths import ROOT, SERVER_DIR, TEMPLATES_DIR, WEB_DIR
 
 # The student's time (see the module's docstring): a floor for solutions that draw in a
 # tenth of a second, and a factor for those that take longer.
@@ -66,8 +66,8 @@ SOURCES_PER_BROWSER = 200
 ALLOWED_PREFIXES = ("/static/", "/vendor/")
 # Everything a lesson's image depends on besides the exercise: the lesson code, its
 # shaders and scenes, the parameters' defaults and the page.
-RENDER_INPUTS = (WEB_DIR / "js", WEB_DIR / "shaders", WEB_DIR / "scenes", ROOT / "server" / "catalog.py",
-                 ROOT / "server" / "templates")
+RENDER_INPUTS = (WEB_DIR / "js", WEB_DIR / "shaders", WEB_DIR / "scenes", SERVER_DIR / "lessons" / "catalog.py",
+                 TEMPLATES_DIR)
 
 # The page loaded with the lesson's own files: its first complete frame drawn.
 LOADED = """() => {
@@ -77,34 +77,13 @@ LOADED = """() => {
     return ready && ready.then(() => true);
 }"""
 
-# A submission swapped into a loaded page: the override map holds its source alone, the
-# exercise's uniforms are bound (which of the lesson's reach it, and its own), the
-# lesson is initialised again with it (unless the page already runs exactly it), and
-# demo.load() sets every parameter at once, as a load from the URL would give them. A
-# shader that does not compile or link, or a frame that fails, shows its error; a value
-# the lesson refuses (not the student's doing) throws.
-SWAP_SNAPSHOT = """async ({ shaderUrl, source, uniforms, values }) => {
-    const { shaderOverrides } = await import("/static/js/core/program.js");
-    const { exerciseUniforms } = await import("/static/js/core/exerciseUniforms.js");
-    const demo = window.demo;
-    const box = document.getElementById("demo-error");
-    const binding = JSON.stringify(uniforms);
-    const running = shaderOverrides.size === 1 && shaderOverrides.get(shaderUrl) === source
-        && JSON.stringify(exerciseUniforms) === binding;
-    try {
-        if (!running || demo.error || !box.hidden) {
-            shaderOverrides.clear();
-            shaderOverrides.set(shaderUrl, source);
-            Object.assign(exerciseUniforms, JSON.parse(binding));
-            await demo.reload();
-        }
-        await demo.load(values);
-    } catch (error) {
-        if (box.hidden) throw error;
-        return { log: box.innerText };
-    }
-    return { shot: demo.snapshot() };
-}"""
+# A submission swapped into a loaded page (the demo contract's useShader: the lesson is
+# initialised again with it, unless the page already draws exactly it), and every parameter
+# set at once, as a load from the URL would give them. A shader that does not compile or
+# link, or a frame that fails, shows its error (`log`); a value the lesson refuses (not the
+# student's doing) leaves none, and raises.
+SWAP_SNAPSHOT = ("(swap) => demo.useShader(swap).then(() => demo.load(swap.values)).then("
+                 "() => ({ shot: demo.snapshot() }), (error) => ({ log: demo.shownError, error: String(error) }))")
 
 
 @dataclass
@@ -118,7 +97,7 @@ class Render:
 def route_request(url: str, method: str, origin: str, lesson: str) -> str:
     """What a grader page may fetch: "allow" (the lesson's page and the site's static and
     vendor files) or "refuse". The student's source never travels as a request: it is
-    handed to the page's shader-override map."""
+    handed to the page through the demo contract's useShader."""
     parts = urlsplit(url)
     if method != "GET" or f"{parts.scheme}://{parts.netloc}" != origin:
         return "refuse"
@@ -295,7 +274,7 @@ class Renderer:
             self._sources += 1
             self._running[(exercise.lesson, role)] = (exercise.id, source)
         width, height = size or exercise.size
-        arguments = {"shaderUrl": f"/static/{exercise.shader}", "source": source, "uniforms": exercise.uniforms(),
+        arguments = {"url": f"/static/{exercise.shader}", "source": source, "uniforms": exercise.uniforms(),
                      "values": {**config, "width": width, "height": height}}
         watchdog = _Watchdog(limit, self._marker)
         start = time.perf_counter()
@@ -310,6 +289,8 @@ class Renderer:
             self._replace_browser()
             return Render(image=None, log=None, timed_out=True, seconds=seconds)
         if "log" in result:
+            if result["log"] is None:
+                raise RuntimeError(f"the lesson {exercise.lesson} refuses a configuration: {result['error']}")
             return Render(image=None, log=result["log"], timed_out=False, seconds=seconds)
         shot = result["shot"]
         rgba = np.frombuffer(base64.b64decode(shot["rgba"]), dtype=np.uint8)

@@ -4,9 +4,8 @@
 import { createGlslEditor } from "/vendor/editor/codemirror.mjs";
 import { runDemo } from "./core/demo.js";
 import { createTranslator } from "./core/i18n.js";
-import { exerciseUniforms } from "./core/exerciseUniforms.js";
+import { createExerciseBinding } from "./exerciseBinding.js";
 import { poll } from "./core/poll.js";
-import { shaderOverrides } from "./core/program.js";
 import { followStage, stageElements } from "./stage.js";
 import { showTiming } from "./timingChart.js";
 
@@ -20,8 +19,8 @@ const shaderUrl = `/static/${exercise.shader}`;
 // Work in progress is kept in this browser, per exercise: it survives a reload.
 const storageKey = `realismo-visual:exercise:${exercise.id}`;
 const initial = localStorage.getItem(storageKey) ?? exercise.starter;
-shaderOverrides.set(shaderUrl, initial);
-Object.assign(exerciseUniforms, exercise.uniforms); // what reaches the student's shader, as in the grader
+// What reaches the student's shader is what reaches it in the grader.
+const shader = (source) => ({ url: shaderUrl, source, uniforms: exercise.uniforms });
 
 const lesson = await import(pageData.module);
 // The stage follows every frame, and so, with timing=on, does what each pass costs.
@@ -29,7 +28,8 @@ const follow = (params, info) => {
   followStage(pageData, lesson, t, params, info);
   showTiming(info.timing, t);
 };
-const demo = await runDemo(lesson, pageData, stageElements(), follow, { editable: true });
+const demo = await runDemo(lesson, pageData, stageElements(), follow,
+  { editable: true, binding: createExerciseBinding(), shader: shader(initial) });
 
 const problemList = document.getElementById("exercise-problems");
 let timer = null;
@@ -50,9 +50,8 @@ document.getElementById("exercise-reset").addEventListener("click", () => {
 });
 
 async function recompile(text) {
-  shaderOverrides.set(shaderUrl, text);
   try {
-    await demo.reload();
+    await demo.useShader(shader(text));
     showProblems(null);
   } catch (error) {
     showProblems(error);

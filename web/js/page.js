@@ -8,6 +8,7 @@ import { runDemo } from "./core/demo.js";
 import { DemoError, showError } from "./core/errors.js";
 import { createTranslator } from "./core/i18n.js";
 import { defaults } from "./core/params.js";
+import { createExerciseBinding } from "./exerciseBinding.js";
 import { followStage, keepState, stageElements } from "./stage.js";
 import { showTiming } from "./timingChart.js";
 
@@ -74,4 +75,5 @@ function followFrame(params, info) {
   });
 }
 
-await runDemo(lesson, pageData, stageElements(), followFrame);
+// The binding: a grader, or a test, may draw another shader with demo.useShader() here.
+await runDemo(lesson, pageData, stageElements(), followFrame, { binding: createExerciseBinding() });

@@ -1,13 +1,13 @@
 import { orbitCamera, attachOrbitControls } from "./camera.js";
 import { createContext } from "./context.js";
 import { DemoError, showError } from "./errors.js";
-import { adoptStudentPrograms, setGivenUniforms } from "./exerciseUniforms.js";
 import { createTranslator } from "./i18n.js";
 import { loadBufferViews, STENCIL_PALETTE } from "./bufferView.js";
 import { resetSettings } from "./glState.js";
 import { createLightDrag } from "./lightDrag.js";
 import { buildPanel } from "./panel.js";
 import { coerce, defaults, parseQuery, toQuery } from "./params.js";
+import { onOverriddenLink, shaderOverrides } from "./program.js";
 import { readImage } from "./snapshot.js";
 import { createPassTimer, NO_TIMER } from "./timing.js";
 
@@ -25,7 +25,10 @@ const ANIMATION_DEGREES_PER_SECOND = 20;
 // `editable` (an exercise's page, where the student rewrites one shader): a lesson
 // that fails to initialise leaves the demo alive, showing the error on a blank
 // canvas, and demo.reload() initialises it again with the new code.
-export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { editable = false } = {}) {
+// `binding` (web/js/exerciseBinding.js): what reaches a shader demo.useShader() puts in
+// place of the lesson's file; `shader` ({ url, source, uniforms }): one used from the start.
+export async function runDemo(lesson, pageData, elements, onFrame = () => {},
+  { editable = false, binding = null, shader = null } = {}) {
   const { canvas, panel, warnings: warningBox, overlay, error: errorBox, inspector, legend } = elements;
   const t = createTranslator(pageData.messages);
   const schema = pageData.demo.params;
@@ -34,6 +37,8 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
   let params = parsed.values;
   showWarnings(warningBox, parsed.warnings);
 
+  onOverriddenLink((gl, program, lessonSource) => binding?.linked(gl, program, lessonSource) ?? null);
+  if (shader) useOverride(shader);
   let gl, bufferViews;
   let state = null; // null while the lesson could not initialise (editable pages only)
   let lessonError = null;
@@ -45,7 +50,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     const [initialised, views] = await Promise.allSettled([lesson.init(gl, { redraw }), loadBufferViews(gl)]);
     if (views.status === "rejected") throw views.reason;
     bufferViews = views.value;
-    adoptStudentPrograms(initialised.status === "fulfilled");
+    binding?.adopt(initialised.status === "fulfilled");
     if (initialised.status === "rejected" && !editable) throw initialised.reason;
     if (initialised.status === "rejected") {
       lessonError = initialised.reason;
@@ -57,6 +62,15 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     showError(errorBox, error, t);
     console.error(error);
     throw error;
+  }
+
+  function bindingOf(uniforms) {
+    return { lesson: uniforms?.lesson ?? null, given: uniforms?.given ?? {} };
+  }
+  function useOverride({ url, source, uniforms = null }) {
+    shaderOverrides.clear();
+    shaderOverrides.set(url, source);
+    binding?.set(uniforms);
   }
 
   const startTime = performance.now();
@@ -93,7 +107,7 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
     });
     for (const frame of frames) {
       frame.bindOutput();
-      setGivenUniforms(gl, () => lesson.info(state, frame));
+      binding?.setGiven(gl, () => lesson.info(state, frame));
       lesson.draw(gl, state, frame);
       resetSettings(gl); // the lesson's blendFunc, stencilOp, … and program (glState.js)
     }
@@ -247,18 +261,42 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {}, { 
       };
       try {
         replace(await lesson.init(gl, { redraw }));
-        adoptStudentPrograms(true);
+        binding?.adopt(true);
         lessonError = null;
         errorBox.hidden = true;
       } catch (error) {
         replace(null);
-        adoptStudentPrograms(false);
+        binding?.adopt(false);
         lessonError = error;
         showError(errorBox, error, t);
         await requestFrame();
         throw error;
       }
       return requestFrame();
+    },
+    // The lesson drawn with `source` in place of its shader file `url` (an exercise's
+    // student's code) and `uniforms` the binding of it (see runDemo): the lesson is
+    // initialised again, as reload() does, unless it already draws exactly that.
+    useShader({ url, source, uniforms = null }) {
+      const drawing = shaderOverrides.size === 1 && shaderOverrides.get(url) === source
+        && JSON.stringify(binding?.uniforms) === JSON.stringify(bindingOf(uniforms));
+      if (drawing && !lessonError && errorBox.hidden) return requestFrame();
+      useOverride({ url, source, uniforms });
+      return demo.reload();
+    },
+    // The lesson's own shader files again.
+    resetShaders() {
+      shaderOverrides.clear();
+      binding?.set(null);
+      return demo.reload();
+    },
+    // Every uniform of the programs built from useShader()'s source, and the value it holds now.
+    shaderUniforms() {
+      return binding?.values(gl) ?? {};
+    },
+    // The text of the error the page shows (a shader's log, a failed frame), or null.
+    get shownError() {
+      return errorBox.hidden ? null : errorBox.innerText;
     },
     info() {
       const frames = lastFrames.length ? lastFrames : render();

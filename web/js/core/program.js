@@ -1,5 +1,4 @@
 import { DemoError } from "./errors.js";
-import { studentProgram } from "./exerciseUniforms.js";
 
 // Compile and link with the file name kept, so an error says where it is. `parts`
 // are the files the source was put together from (see loadShaderSource): source
@@ -66,8 +65,8 @@ export function createProgram(gl, vertex, fragment) {
   }
   if (log.trim()) console.error(`[shader] ${vertex.file} + ${fragment.file}: ${log.trim()}`);
   if (!vertex.overridden && !fragment.overridden) return { program, uniforms: uniformLocations(gl, program) };
-  // A student's program (web/js/core/exerciseUniforms.js): only what the exercise lets through.
-  const allowed = studentProgram(gl, program, vertex.overridden ? fragment.source : vertex.source);
+  // A program of an overridden shader (demo.useShader): only the uniforms its binding lets through.
+  const allowed = overriddenLink(gl, program, vertex.overridden ? fragment.source : vertex.source);
   return { program, uniforms: uniformLocations(gl, program, allowed) };
 }
 
@@ -134,9 +133,17 @@ export async function loadProgramOnDemand(gl, vertexUrl, fragmentUrl, build = (b
 // in the order they are met, so an error still names its own file and line.
 const INCLUDE = /^[ \t]*\/\/ #include "([\w.-]+)"[ \t]*$/;
 
-// An exercise's page puts the student's code in place of one of the lesson's
-// shader files: url → source, used instead of fetching the file (an included one too).
+// demo.useShader() puts other code (an exercise's student's) in place of one of the
+// lesson's shader files: url → source, used instead of fetching the file (an included one too).
 export const shaderOverrides = new Map();
+
+// What a program linked from an overridden shader is told to (the binding runDemo was
+// given): the program and the lesson's other stage's source in, the names of the
+// uniforms the lesson may set in it out, or null for all.
+let overriddenLink = () => null;
+export function onOverriddenLink(link) {
+  overriddenLink = link;
+}
 
 // The files themselves are fetched once per page: a lesson's reload (after every edit
 // on an exercise's page, for every submission on a grader's) reads them from here.
