@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import httpx2
+import pytest
 import sqlalchemy as sa
 from itsdangerous import URLSafeTimedSerializer
 
@@ -188,6 +189,7 @@ def wait_until_graded(url: str, queue: GradingQueue, students: list[Student]) ->
             time.sleep(0.1)
 
 
+@pytest.mark.slow
 def test_a_sigkill_amid_a_classs_burst_loses_no_acknowledged_submission_and_grades_each_once(tmp_path: Path):
     queue = queue_in(tmp_path)  # the server's database and SQLite queue, read from here
     students = enrol(queue)

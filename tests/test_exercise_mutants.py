@@ -59,6 +59,7 @@ def first_configuration_uniforms(renderer: Renderer, exercise) -> dict:
     return renderer.page(exercise).evaluate("() => demo.shaderUniforms()")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("exercise_id", EXERCISES)
 def test_every_mutant_of_the_solution_fails(renderer, exercise_id):
     exercise = EXERCISES[exercise_id]

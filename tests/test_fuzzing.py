@@ -43,6 +43,7 @@ def as_instructor(site) -> dict[str, str]:
     return {"cookie": f"{INSTRUCTOR_COOKIE}={cookie}", "x-csrf-token": "t"}
 
 
+@pytest.mark.slow
 def test_no_request_gets_a_server_error(api_schema, as_instructor):
     """Each operation in turn (schemathesis's pytest plugin does not run under this pytest)."""
     operations = [result.ok() for result in api_schema.get_all_operations()]

@@ -44,6 +44,7 @@ def passes(configs: list, pass_mark: int) -> bool:
     return bool(configs) and round(min(config.score for config in configs)) >= pass_mark
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("exercise_id", EXERCISES)
 def test_known_answers(renderer, exercise_id):
     """The solution scores 100, every correct rewrite passes, the starter and every wrong

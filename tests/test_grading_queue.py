@@ -278,6 +278,7 @@ def wait_until_done(url: str, ids: list[str], seen: set[str] | None = None) -> d
     return done
 
 
+@pytest.mark.slow
 def test_submissions_are_graded_one_and_twenty_at_once(tmp_path):
     """One server for both parts (under pytest-xdist a module fixture would start one per worker)."""
     with server_process(tmp_path, graders=2) as (url, _):
@@ -342,6 +343,7 @@ def twenty_at_once_are_all_graded_while_the_server_answers(url: str) -> None:
             assert result["status"] == "graded" and result["score"] < EXERCISE.pass_mark, (submission, result)
 
 
+@pytest.mark.slow
 def test_a_sigkill_loses_no_acknowledged_submission_and_grades_none_twice(tmp_path):
     sources = [EXERCISE.solution_source(), EXERCISE.wrong[0].read_text(), EXERCISE.solution_source()]
     with server_process(tmp_path, graders=1) as (url, process):

@@ -9,6 +9,8 @@ import csv
 import io
 import re
 
+import pytest
+
 from server.exercises.exercise import load_exercises
 from tests.test_accessibility import VIEWPORTS, assert_no_blocking, axe_violations
 from tests.test_exercise_page import SIZE, type_source, wait_ready
@@ -48,6 +50,7 @@ def _axe_at_both_widths(browser, url: str, paths: list[str], cookies: list[dict]
             context.close()
 
 
+@pytest.mark.slow
 def test_a_class_from_creation_to_the_moodle_csv(browser, tmp_path):
     with server_process(tmp_path, graders=1, env={"REALISMO_INSTRUCTOR_SECRET": SECRET}) as (url, _):
         teacher_context, teacher, teacher_problems = _context(browser, 1280, 900)

@@ -23,7 +23,6 @@ from tests.grading_cases import grading_cases
 from tests.oracle.pipeline import Draw, Scene, to_bytes
 from tests.oracle.projective_shadows import add_projective_shadows, add_shadow_surfaces, projective_draws, shadow_matrix
 from tests.oracle.rays import matrix
-from tests.test_exercise_mutants import STUDENT_UNIFORMS
 
 SLUG = "projective-shadows"
 EXERCISE = load_exercises()["projective-directional"]
@@ -130,7 +129,7 @@ def test_the_solutions_shadows_are_the_projection_along_the_direction(renderer, 
     light = info["light"]
     assert light["direction"] == [config["lightX"], config["lightY"], config["lightZ"]]
     # The student's program got l and the plane, and no matrix that is the answer.
-    uniforms = page.evaluate(STUDENT_UNIFORMS)
+    uniforms = page.evaluate("() => demo.shaderUniforms()")
     assert np.allclose(uniforms["lightDirection"], light["direction"]) and np.allclose(uniforms["plane"], info["plane"])
     L = np.append(light["direction"], 0.0)
     M = (np.asarray(info["plane"]) @ L) * np.eye(4) - np.outer(L, info["plane"])

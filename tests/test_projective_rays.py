@@ -21,7 +21,6 @@ from tests.grading_cases import grading_cases
 from tests.oracle.pipeline import Draw, Scene, to_bytes
 from tests.oracle.projective_shadows import add_projective_shadows, casters, projective_draws
 from tests.oracle.rays import matrix, nearest_hit, segment_crossings
-from tests.test_exercise_mutants import STUDENT_UNIFORMS
 
 EXERCISE = load_exercises()["projective-rays"]
 TOLERANCE = 2
@@ -52,7 +51,7 @@ def test_the_solutions_shadows_are_the_rays_to_the_light(renderer, case):
     info = page.evaluate("() => window.demo.info()")
     params = page.evaluate("() => window.demo.params")
     # The student's program got the light and the casters' models, as info() has them.
-    uniforms = page.evaluate(STUDENT_UNIFORMS)
+    uniforms = page.evaluate("() => demo.shaderUniforms()")
     assert np.allclose(uniforms["lightPosition"], info["light"]["position"])
     models = {obj["name"]: obj["model"] for obj in casters(info)}
     for uniform, name in (("column", "column"), ("post", "l-post"), ("base", "l-base"), ("cube", "cube"), ("ball", "sphere")):

@@ -169,6 +169,7 @@ def test_the_token_check_sees_through_other_names_layout_and_order():
 GIVEN_IN_OTHER_WORDS = ("transparency-premultiplied", "shadow-poisson", "projective-directional")
 
 
+@pytest.mark.slow
 def test_no_open_exercises_answer_is_served_in_other_words(served):
     exercises = load_exercises()
     for exercise in exercises.values():
