@@ -1,4 +1,4 @@
-"""A sixth lesson, added by the README's steps alone («Añadir una lección / Adding a lesson»).
+"""A sixth lesson, added by the documented steps alone (docs/lessons.md, «Añadir una lección / Adding a lesson»).
 
 The site is copied; the files of tests/fixtures/sixth-lesson/ go where their paths
 say and its messages are appended to the catalog; nothing else is touched. The copy

@@ -1,5 +1,5 @@
 """Every REALISMO_* variable is a field of server/site/settings.py's Settings, with its type,
-default and meaning: none is read anywhere else, the README's table of them is the one the
+default and meaning: none is read anywhere else, docs/configuration.md's table of them is the one the
 class makes, and a value out of its range stops the server naming the variable."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from server.site.paths import ROOT
-from server.site.settings import README, Settings, SettingsError, load_settings, readme_with_table, variable
+from server.site.settings import CONFIGURATION_DOC, Settings, SettingsError, load_settings, variable, with_configuration_table
 
 VARIABLE = re.compile(r"REALISMO_[A-Z_]*[A-Z]")
 SETTINGS_FILE = ROOT / "server" / "site" / "settings.py"
@@ -22,15 +22,16 @@ def server_sources() -> list[Path]:
     return [path for path in sorted((ROOT / "server").rglob("*.py")) if path != SETTINGS_FILE]
 
 
-def test_the_readme_table_is_the_one_the_settings_make():
-    text = README.read_text(encoding="utf-8")
-    assert text == readme_with_table(text), "the README's table is stale: python -m server.site.settings"
+def test_the_documented_table_is_the_one_the_settings_make():
+    text = CONFIGURATION_DOC.read_text(encoding="utf-8")
+    assert text == with_configuration_table(text), "docs/configuration.md's table is stale: python -m server.site.settings"
 
 
 def test_every_variable_named_anywhere_is_a_setting():
     known = {variable(name) for name in Settings.model_fields}
     named = {}
-    for path in [*server_sources(), README, *sorted((ROOT / "tools").rglob("*.py")), ROOT / "scripts" / "setup.sh"]:
+    documents = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
+    for path in [*server_sources(), *documents, *sorted((ROOT / "tools").rglob("*.py")), ROOT / "scripts" / "setup.sh"]:
         for found in VARIABLE.findall(path.read_text(encoding="utf-8")):
             named.setdefault(found, path.relative_to(ROOT))
     assert {name: path for name, path in named.items() if name not in known} == {}

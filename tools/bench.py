@@ -8,7 +8,7 @@ parameters its manifest sweeps, at 512×512, and with the canvas's size (its
     bash scripts/bench.sh [--frames N] [--lessons SLUG …] [--sizes PX …] [--out DIR]
 
 Writes bench/results.json, bench/results.md and one plot per sweep
-(bench/<demo>-<parameter>.png), and puts the tables in README.md (between its
+(bench/<demo>-<parameter>.png), and puts the tables in docs/benchmarks.md (between its
 bench:start and bench:end markers) after a whole run. Each frame is timed in the
 page (demo.timeFrames) with a 1×1 readPixels after it, so the GPU work is included.
 """
@@ -36,7 +36,7 @@ from server.local_site import live_server  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "bench"
-README = ROOT / "README.md"
+BENCHMARK_DOC = ROOT / "docs" / "benchmarks.md"
 SIZES = (512, 1024)
 
 SWEEP_SIZE = 512
@@ -91,7 +91,7 @@ def main() -> None:
     parser.add_argument("--lessons", nargs="+", choices=list(DEMOS_BY_SLUG), metavar="SLUG",
                         help="time only these lessons (default: all)")
     parser.add_argument("--sizes", nargs="+", type=int, default=list(SIZES), help="canvas sides of the main table")
-    parser.add_argument("--out", type=Path, default=OUT, help="folder of the results (README.md's table: "
+    parser.add_argument("--out", type=Path, default=OUT, help="folder of the results (docs/benchmarks.md's table: "
                         "only for a whole run into bench/)")
     args = parser.parse_args()
     rows, sweeps = [], []
@@ -131,11 +131,11 @@ def main() -> None:
     (out / "results.md").write_text(tables[0] + sweep_markdown(sweeps, plots, folder="") + tables[1])
     whole_run = out == OUT and not args.lessons and args.sizes == list(SIZES)
     if whole_run:
-        table = tables[0] + sweep_markdown(sweeps, plots, folder="bench/") + tables[1]
-        readme = README.read_text()
-        README.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2],
-                                 readme, flags=re.S))
-    print(f"wrote {out / 'results.json'}, {out / 'results.md'}" + (f" and the table in {README.name}" if whole_run else ""))
+        table = tables[0] + sweep_markdown(sweeps, plots, folder="../bench/") + tables[1]
+        document = BENCHMARK_DOC.read_text()
+        BENCHMARK_DOC.write_text(re.sub(r"(<!-- bench:start -->\n).*?(<!-- bench:end -->)", lambda m: m[1] + table + m[2],
+                                 document, flags=re.S))
+    print(f"wrote {out / 'results.json'}, {out / 'results.md'}" + (f" and the table in {BENCHMARK_DOC.name}" if whole_run else ""))
 
 
 def time_references(slugs: set[str]) -> list[dict]:

@@ -19,7 +19,7 @@ draws the same pixels), and so is every correct rewrite in the folders (`right-*
 a colour off by one level of rounding in many pixels (`c * 1.0001`) is 0.0010–0.0013.
 Each wrong answer's worst configuration is 0.0067 or more (the subtlest: an alpha
 truncated to tenths, 0.0067; PCF offsets on the diagonal and the SSAO guard
-max(d, 0.1), 0.0091; a 0.05 band kept behind the mirror, 0.0122): the README's table.
+max(d, 0.1), 0.0091; a 0.05 band kept behind the mirror, 0.0122): docs/grading.md's table.
 
 F_EQUAL = 0.0015 gives rounding differences their 100. F_WRONG = 0.008 puts the pass
 mark of 80 at a mean FLIP of 0.0028 at most, twice the rounding (0.0013) and well under

@@ -52,7 +52,7 @@ class Tally:
 
 
 def human(size: int) -> str:
-    """Binary units, as the README counts the source limit (64 KB = 65536 bytes)."""
+    """Binary units, as the documentation counts the source limit (64 KB = 65536 bytes)."""
     if size < 1024:
         return f"{size} B"
     value = float(size)

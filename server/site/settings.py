@@ -5,7 +5,7 @@ and the commands), and stops with a message that names the variable, in Spanish 
 caps: a test may change them) call `load_settings()` again: it reads the environment as it
 is now.
 
-A list is written with commas. The README's configuration table is made from this class
+A list is written with commas. The configuration table of docs/configuration.md is made from this class
 (`python -m server.site.settings`), and tests/test_settings.py checks that it is current.
 """
 
@@ -121,7 +121,7 @@ def _checked(**overrides: object) -> Settings:
         raise SettingsError("\n".join(text.format(problems=problems) for text in texts)) from None
 
 
-README = ROOT / "README.md"
+CONFIGURATION_DOC = ROOT / "docs" / "configuration.md"
 TABLE_START = "<!-- The variables: made from server/site/settings.py by `python -m server.site.settings`. -->"
 TABLE_END = "<!-- End of the variables. -->"
 TYPE_NAMES = {Path: "path", str: "text", SecretStr: "secret", int: "integer", float: "number"}
@@ -156,20 +156,20 @@ def _default(value: object) -> str:
 
 
 def configuration_table() -> str:
-    """The README's table of every REALISMO_* variable, from Settings' fields."""
+    """docs/configuration.md's table of every REALISMO_* variable, from Settings' fields."""
     rows = ["| variable | type | default | what it is |", "|---|---|---|---|"]
     rows += [f"| `{variable(name)}` | {_kind(field)} | {_default(field.default)} | {field.description} |"
              for name, field in Settings.model_fields.items()]
     return "\n".join(rows)
 
 
-def readme_with_table(text: str) -> str:
-    """The README's text with its table of the variables made again."""
+def with_configuration_table(text: str) -> str:
+    """docs/configuration.md's text with its table of the variables made again."""
     before, _, rest = text.partition(TABLE_START + "\n")
     _, _, after = rest.partition(TABLE_END)
     return f"{before}{TABLE_START}\n{configuration_table()}\n{TABLE_END}{after}"
 
 
 if __name__ == "__main__":
-    README.write_text(readme_with_table(README.read_text(encoding="utf-8")), encoding="utf-8")
-    print(f"{README.relative_to(ROOT)}: the table of the variables made again")
+    CONFIGURATION_DOC.write_text(with_configuration_table(CONFIGURATION_DOC.read_text(encoding="utf-8")), encoding="utf-8")
+    print(f"{CONFIGURATION_DOC.relative_to(ROOT)}: the table of the variables made again")
