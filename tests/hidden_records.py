@@ -1,7 +1,7 @@
 """The hidden draws' records (tests/expected/hidden-draws/<exercise>.json): what
 `python -m server.grading check --hidden` found for 40 seeds of an exercise, under the key
-of what it depends on (server/grading/hidden_check.py). tests/test_hidden_draws.py makes
-and judges them; tests/test_grading.py's test_known_answers grades one seed of each again
+of what it depends on (server/grading/hidden_check.py). tests/grading/test_hidden_draws.py makes
+and judges them; tests/grading/test_grading.py's test_known_answers grades one seed of each again
 with every answer and must meet what they say."""
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def current_record(exercise: Exercise) -> dict:
     record = json.loads(path.read_text()) if path.is_file() else None
     assert record is not None and record["key"] == hidden_check_key(exercise), (
         f"{exercise.id} changed since its hidden draws were recorded: "
-        f"pytest tests/test_hidden_draws.py -k {exercise.id} --update-expected")
+        f"pytest tests/grading/test_hidden_draws.py -k {exercise.id} --update-expected")
     return record
 
 

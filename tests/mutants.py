@@ -10,7 +10,7 @@ changes one thing in it:
 - a uniform replaced by the value it holds in the exercise's first configuration, wherever
   the answer (or the call of the function that holds the answer) reads it.
 
-`python -m tests.mutants [id …]` lists them. tests/test_exercise_mutants.py grades them all.
+`python -m tests.mutants [id …]` lists them. tests/exercises/test_exercise_mutants.py grades them all.
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """An open exercise's answer beyond literal lines: the same expression with other names,
-other spaces or its product turned round is the same answer (tests/test_secrecy.py).
+other spaces or its product turned round is the same answer (tests/exercises/test_secrecy.py).
 
 - Code becomes tokens, without comments or whitespace, cut into statements at `;`, `{`
   and `}`: a run never crosses one.

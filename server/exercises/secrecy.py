@@ -8,7 +8,7 @@ those may appear, whitespace aside, in anything the site serves: the files under
 folders, the page templates, the message catalog, and the other exercises' starters and
 statements, which their pages carry. The libraries under /vendor/ are npm's, not ours.
 
-tests/test_secrecy.py checks the same thing on the served responses themselves, by
+tests/exercises/test_secrecy.py checks the same thing on the served responses themselves, by
 crawling every page, listing, static file and API answer in both languages.
 """
 

@@ -3,7 +3,7 @@
 The solution must score 100, every correct rewrite at least the pass mark, the starter
 and every wrong answer below it, and the margin (the lowest right score less the highest
 wrong one) must be MIN_MARGIN at least: `python -m server.grading check` prints it, and
-tests/test_grading.py asserts it.
+tests/grading/test_grading.py asserts it.
 """
 
 from __future__ import annotations

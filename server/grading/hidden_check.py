@@ -12,9 +12,9 @@ verdicts are kept beside: they say which wrong answers only the hidden draws cat
 
     python -m server.grading check --hidden <id>… | --all
 
-prints each answer's passes; tests/test_hidden_draws.py keeps the outcomes in
+prints each answer's passes; tests/grading/test_hidden_draws.py keeps the outcomes in
 tests/expected/hidden-draws/<id>.json, keyed by the exercise's folder and the grading
-code that decides them, and tests/test_grading.py's test_known_answers grades one seed of
+code that decides them, and tests/grading/test_grading.py's test_known_answers grades one seed of
 each exercise again at every run, which catches what the lessons' files or another
 browser change.
 """
@@ -57,7 +57,7 @@ class HiddenCheck:
     listed: dict[str, bool]  # answer → whether it passes the listed configurations
 
     def as_record(self) -> dict:
-        # `spot`: the seed tests/test_grading.py grades again at every run, another for each recording.
+        # `spot`: the seed tests/grading/test_grading.py grades again at every run, another for each recording.
         return {"key": self.key, "spot": int(self.key, 16) % SEEDS, "draws": self.draws, "listed": self.listed,
                 "passes": {name: "".join("1" if passed else "0" for passed in outcomes)
                            for name, outcomes in self.passes.items()}}

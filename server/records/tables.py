@@ -2,7 +2,7 @@
 
 The schema itself is made by the migrations (server/records/migrations/versions/), which are the
 record of how it got here; these definitions are what the queries are written against,
-and tests/test_database.py checks that the two agree.
+and tests/records/test_database.py checks that the two agree.
 
 Times are UTC (`DateTime(timezone=True)`); the pages show them in Europe/Madrid.
 """

@@ -10,7 +10,7 @@ the right, y down, as SVG's viewBox) and the numbers its labels and caption give
 
 Three of the lessons' computations are repeated here in Python because no server code had
 them: shadow-mapping.js's light camera, mirrors.js's mirror plane and ssao.js's disc kernel.
-tests/test_figures.py holds each to what the page itself reports (window.demo.info()).
+tests/references/test_figures.py holds each to what the page itself reports (window.demo.info()).
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from server.references.ray_scene import (
 from server.site.paths import WEB_DIR
 
 # The bias the text of shadowmap.peter-panning tells the student to try: too large.
-# tests/test_figures.py checks that the paragraph names it.
+# tests/references/test_figures.py checks that the paragraph names it.
 TOO_LARGE_BIAS = 0.03
 
 

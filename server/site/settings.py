@@ -6,7 +6,7 @@ caps: a test may change them) call `load_settings()` again: it reads the environ
 is now.
 
 A list is written with commas. The configuration table of docs/configuration.md is made from this class
-(`python -m server.site.settings`), and tests/test_settings.py checks that it is current.
+(`python -m server.site.settings`), and tests/site/test_settings.py checks that it is current.
 """
 
 from __future__ import annotations
