@@ -68,17 +68,8 @@ class DemoPage:
             self.page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null", timeout=30_000)
             self.page.evaluate("window.demo.ready.then(() => true)")
         self.context = self.page.evaluate(
-            """() => {
-                const gl = window.demo.gl;
-                const debug = gl.getExtension("WEBGL_debug_renderer_info");
-                return {
-                    webgl2: gl instanceof WebGL2RenderingContext,
-                    renderer: debug ? gl.getParameter(debug.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER),
-                    stencilBits: gl.getParameter(gl.STENCIL_BITS),
-                    attributes: gl.getContextAttributes(),
-                };
-            }"""
-        )
+            "() => ({ webgl2: demo.gl instanceof WebGL2RenderingContext, renderer: demo.renderer,"
+            " stencilBits: demo.gl.getParameter(demo.gl.STENCIL_BITS), attributes: demo.gl.getContextAttributes() })")
         assert self.context["webgl2"], "the demo did not get a WebGL 2 context"
         assert "SwiftShader" in self.context["renderer"], f"unexpected renderer {self.context['renderer']}"
         return self

@@ -62,18 +62,13 @@ def measure(page, base: str, slug: str, size: int, params: dict, frames: int) ->
     query = variant_name({**params, "width": size, "height": size})
     page.goto(f"{base}/demos/{slug}?{query}")
     page.wait_for_function("() => window.demo !== undefined && window.demo.ready !== null")
-    times = page.evaluate(
-        """([rounds, perRound]) => window.demo.ready.then((demo) => {
-            const demoTimes = [], plainTimes = [];
-            for (let round = 0; round < rounds; round++) {
-                demoTimes.push(...demo.timeFrames(perRound));
-                plainTimes.push(...demo.timeFrames(perRound, { plain: true }));
-            }
-            return [demoTimes, plainTimes];
-        })""",
-        [ROUNDS, max(1, frames // ROUNDS)],
-    )
-    return statistics.median(times[0]), statistics.median(times[1])
+    page.evaluate("window.demo.ready.then(() => true)")
+    per_round = max(1, frames // ROUNDS)
+    demo_times, plain_times = [], []
+    for _ in range(ROUNDS):
+        demo_times += page.evaluate("(frames) => demo.timeFrames(frames)", per_round)
+        plain_times += page.evaluate("(frames) => demo.timeFrames(frames, { plain: true })", per_round)
+    return statistics.median(demo_times), statistics.median(plain_times)
 
 
 def timed(page, base: str, slug: str, size: int, params: dict, frames: int, **row) -> dict:
@@ -113,10 +108,7 @@ def main() -> None:
                                         parameter=name, value=query_value(value)))
             for size in demo.bench.sizes:
                 sweeps.append(timed(page, base, demo.slug, size, {}, args.frames, parameter="size", value=str(size)))
-        renderer = page.evaluate(
-            "() => { const gl = window.demo.gl; const d = gl.getExtension('WEBGL_debug_renderer_info');"
-            " return d ? gl.getParameter(d.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER); }"
-        )
+        renderer = page.evaluate("() => demo.renderer")
         machine = {"browser": browser.version, "renderer": renderer, "cores": os.cpu_count(), "platform": platform.platform()}
         browser.close()
     references = time_references({demo.slug for demo in lessons})

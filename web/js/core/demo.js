@@ -294,6 +294,11 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {},
     shaderUniforms() {
       return binding?.values(gl) ?? {};
     },
+    // What draws: the GPU's name (unmasked when the browser tells it), e.g. SwiftShader's.
+    get renderer() {
+      const debug = gl.getExtension("WEBGL_debug_renderer_info");
+      return gl.getParameter(debug ? debug.UNMASKED_RENDERER_WEBGL : gl.RENDERER);
+    },
     // The text of the error the page shows (a shader's log, a failed frame), or null.
     get shownError() {
       return errorBox.hidden ? null : errorBox.innerText;
