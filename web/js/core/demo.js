@@ -276,11 +276,12 @@ export async function runDemo(lesson, pageData, elements, onFrame = () => {},
     },
     // The lesson drawn with `source` in place of its shader file `url` (an exercise's
     // student's code) and `uniforms` the binding of it (see runDemo): the lesson is
-    // initialised again, as reload() does, unless it already draws exactly that.
+    // initialised again, as reload() does, and drawn. When it already draws exactly that,
+    // nothing changes and no frame is drawn: a grader sets the next configuration at once.
     useShader({ url, source, uniforms = null }) {
       const drawing = shaderOverrides.size === 1 && shaderOverrides.get(url) === source
         && JSON.stringify(binding?.uniforms) === JSON.stringify(bindingOf(uniforms));
-      if (drawing && !lessonError && errorBox.hidden) return requestFrame();
+      if (drawing && !lessonError && errorBox.hidden) return Promise.resolve();
       useOverride({ url, source, uniforms });
       return demo.reload();
     },
